@@ -1,0 +1,81 @@
+cmake_minimum_required(VERSION 3.22)
+project(collarmesh VERSION 0.1.0 LANGUAGES CXX)
+
+# collarmesh: conforming Delaunay tetrahedral meshing after "Robust three dimensional Delaunay
+# refinement". Every dependency comes from Debian's packages; nothing is downloaded at build time.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(COLLARMESH_BUILD_TESTS "Build the test suite" ON)
+
+add_compile_options(-Wall -Wextra)
+
+# CGAL: exact predicates, 2D/3D triangulations, AABB trees, box intersection.
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL REQUIRED)
+# OpenMesh: its config, not CGAL's FindOpenMesh module (which fails here).
+find_package(OpenMesh CONFIG REQUIRED)
+# OpenCASCADE: STEP/IGES/BREP and BRepMesh.
+find_package(OpenCASCADE REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+
+# --- public types ----------------------------------------------------------------------------
+add_library(collarmesh_core STATIC engine/core/names.cpp)
+target_include_directories(collarmesh_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine/include)
+
+# --- importers: one library per dependency, so that a reader's heavy headers stay in it ------
+add_library(collarmesh_read_text STATIC importers/tetgen_reader.cpp importers/medit_reader.cpp
+                                        importers/text_scanner.cpp)
+target_include_directories(collarmesh_read_text PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
+target_link_libraries(collarmesh_read_text PUBLIC collarmesh_core PRIVATE fmt::fmt)
+
+add_library(collarmesh_read_surface STATIC importers/surface_mesh_reader.cpp)
+target_include_directories(collarmesh_read_surface PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
+target_link_libraries(collarmesh_read_surface PUBLIC collarmesh_core PRIVATE OpenMeshCore fmt::fmt)
+
+add_library(collarmesh_read_cad STATIC importers/cad_reader.cpp)
+target_include_directories(collarmesh_read_cad PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
+target_include_directories(collarmesh_read_cad SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+target_link_libraries(collarmesh_read_cad PUBLIC collarmesh_core
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json
+          TKernel TKMath TKG3d TKBRep TKGeomBase TKGeomAlgo TKTopAlgo TKMesh TKShHealing TKBO
+          TKXSBase TKSTEP TKIGES)
+
+# plc_builder, validation and angle measurement: the CGAL-heavy part of the import stage.
+add_library(collarmesh_importers STATIC importers/read_any.cpp importers/plc_builder.cpp
+                                        importers/facet_triangulation.cpp importers/validate.cpp
+                                        importers/angles.cpp)
+target_include_directories(collarmesh_importers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
+target_link_libraries(collarmesh_importers
+  PUBLIC collarmesh_core collarmesh_read_text collarmesh_read_surface collarmesh_read_cad
+  PRIVATE CGAL::CGAL fmt::fmt)
+
+# --- exporters -------------------------------------------------------------------------------
+add_library(collarmesh_exporters STATIC exporters/poly_writer.cpp)
+target_include_directories(collarmesh_exporters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/exporters)
+target_link_libraries(collarmesh_exporters PUBLIC collarmesh_core PRIVATE fmt::fmt)
+
+# --- the command line ------------------------------------------------------------------------
+add_executable(collarmesh cli/main.cpp cli/inspect.cpp cli/report_json.cpp cli/report_text.cpp)
+target_link_libraries(collarmesh PRIVATE collarmesh_importers collarmesh_exporters CLI11::CLI11
+                                         nlohmann_json::nlohmann_json fmt::fmt)
+install(TARGETS collarmesh RUNTIME DESTINATION bin)
+
+# --- the bundled example part, made by the project itself ------------------------------------
+add_executable(make_example_bracket examples/make_bracket.cpp)
+target_include_directories(make_example_bracket SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+target_link_libraries(make_example_bracket PRIVATE TKernel TKMath TKG3d TKBRep TKGeomBase
+  TKGeomAlgo TKTopAlgo TKPrim TKBO TKBool TKFillet TKXSBase TKSTEP)
+
+if(COLLARMESH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,109 @@
+// Command line: `collarmesh`, the subcommands and the exit codes.
+#include "inspect.hpp"
+#include "report.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <new>
+
+using collarmesh::ExitCode;
+
+namespace {
+
+const char* kExitCodes = R"(Exit codes:
+  0  success (for inspect: the file is a valid PLC)
+  1  internal error in collarmesh (please report it)
+  2  bad command line
+  3  unreadable file: missing, not readable, unknown type, or its reader crashed
+  4  malformed file: it breaks its format (file:line: what)
+  5  invalid PLC: the file reads but violates Definition 2.1 (which elements, where))";
+
+int code(ExitCode c) { return static_cast<int>(c); }
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"collarmesh: conforming Delaunay tetrahedral meshes of CAD parts, surface meshes "
+               "and PLCs, after \"Robust three dimensional Delaunay refinement\"."};
+  app.footer(kExitCodes);
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "collarmesh 0.1.0");
+
+  collarmesh::cli::InspectOptions io;
+  bool json = false;
+  bool merge = false, no_merge = false;
+  auto* inspect = app.add_subcommand(
+      "inspect", "Read FILE, build and validate its PLC, and report counts, tolerances and angles.");
+  inspect->add_option("FILE", io.file, std::string("Input: ") + collarmesh::importers::known_extensions())
+      ->required();
+  inspect->add_flag("--json", json, "Print the report as one JSON object");
+  inspect->add_option("--write-plc", io.write_plc, "Write the PLC as a TetGen .poly file");
+  inspect->add_option("--deflection", io.read.deflection,
+                      "CAD: absolute chord deflection of curved faces and edges (default: relative)");
+  inspect->add_option("--relative-deflection", io.read.relative_deflection,
+                      "CAD: chord deflection as a fraction of the bounding box diagonal")
+      ->capture_default_str();
+  inspect->add_option("--angular-deflection", io.read.angular_deflection,
+                      "CAD: angular deflection of the tessellation, radians")
+      ->capture_default_str();
+  inspect->add_option("--cad-timeout", io.read.cad_timeout_seconds,
+                      "CAD: seconds after which the OpenCASCADE reader is stopped")
+      ->capture_default_str();
+  inspect->add_option("--weld-tolerance", io.build.weld_tolerance,
+                      "Points closer than this fraction of the diagonal are one point")
+      ->capture_default_str();
+  inspect->add_option("--coplanar-tolerance", io.build.coplanar_tolerance,
+                      "Planarity tolerance of facets and of the coplanar merge, fraction of the diagonal")
+      ->capture_default_str();
+  inspect->add_flag("--merge-coplanar", merge,
+                    "Merge adjacent coplanar polygons of one source into facets (default for "
+                    "surface meshes and CAD)");
+  inspect->add_flag("--no-merge-coplanar", no_merge,
+                    "Keep every input polygon a facet (default for TetGen files)");
+  inspect->add_flag("--allow-open", io.build.allow_open,
+                    "Accept a surface that does not close a volume");
+  inspect->add_option("--worst", io.worst, "How many of the smallest angles to list")->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : code(ExitCode::usage);
+  }
+  if (merge && no_merge) {
+    fmt::print(stderr, "collarmesh: --merge-coplanar and --no-merge-coplanar exclude each other\n");
+    return code(ExitCode::usage);
+  }
+  if (merge) io.build.merge_coplanar = true;
+  if (no_merge) io.build.merge_coplanar = false;
+
+  try {
+    if (inspect->parsed()) {
+      const auto r = collarmesh::cli::run_inspect(io);
+      if (json)
+        std::puts(collarmesh::cli::to_json(r).dump(2).c_str());
+      else
+        collarmesh::cli::print_text(r, stdout);
+      if (!r.valid()) {
+        const auto& first = r.built.issues.front();
+        fmt::print(stderr, "collarmesh: error: {}: not a valid PLC ({} problems); first: [{}] {}\n",
+                   io.file, r.built.issues.size(), first.check, first.message);
+        return code(ExitCode::invalid_plc);
+      }
+      return 0;
+    }
+  } catch (const collarmesh::InputError& e) {
+    if (json) std::puts(collarmesh::cli::to_json(e).dump(2).c_str());
+    fmt::print(stderr, "collarmesh: error: {}\n", e.what());
+    return code(exit_code_of(e.kind()));
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "collarmesh: error: out of memory\n");
+    return code(ExitCode::internal);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "collarmesh: internal error: {}\n", e.what());
+    return code(ExitCode::internal);
+  }
+  return code(ExitCode::internal);
+}

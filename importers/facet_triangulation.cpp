@@ -1,0 +1,230 @@
+// Import stage: triangulation of planar facets with CGAL's constrained Delaunay triangulation.
+#include "facet_triangulation.hpp"
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <deque>
+
+namespace collarmesh::importers {
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<PointId, K>;
+struct FaceInfo {
+  int state = 0; // 0 unknown, 1 outside, 2 inside
+};
+using Fbb = CGAL::Triangulation_face_base_with_info_2<FaceInfo, K>;
+using Fb = CGAL::Constrained_triangulation_face_base_2<K, Fbb>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+// Any intersection of constraints other than at shared vertices is an invalid facet: make CGAL
+// throw rather than insert a Steiner point.
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::No_constraint_intersection_tag>;
+
+// Which coordinate to drop: the normal's largest component; `flip` when the projection mirrors.
+struct Projection {
+  int drop = 2;
+  bool flip = false;
+  K::Point_2 operator()(const Point3& p) const {
+    switch (drop) {
+    case 0: return {p.y, p.z};
+    case 1: return {p.z, p.x};
+    default: return {p.x, p.y};
+    }
+  }
+};
+
+Projection projection_for(const Point3& n) {
+  Projection pr;
+  const double ax = std::fabs(n.x), ay = std::fabs(n.y), az = std::fabs(n.z);
+  if (ax >= ay && ax >= az) {
+    pr.drop = 0;
+    pr.flip = n.x < 0;
+  } else if (ay >= az) {
+    pr.drop = 1;
+    pr.flip = n.y < 0;
+  } else {
+    pr.drop = 2;
+    pr.flip = n.z < 0;
+  }
+  return pr;
+}
+
+// Floods `state` from `start` across unconstrained edges into unknown faces.
+void flood(Cdt::Face_handle start, int state) {
+  if (start->info().state != 0) return;
+  std::deque<Cdt::Face_handle> queue{start};
+  start->info().state = state;
+  while (!queue.empty()) {
+    auto f = queue.front();
+    queue.pop_front();
+    for (int i = 0; i < 3; ++i) {
+      if (f->is_constrained(i)) continue;
+      auto g = f->neighbor(i);
+      if (g->info().state != 0) continue;
+      g->info().state = state;
+      queue.push_back(g);
+    }
+  }
+}
+
+// Marks the faces of `cdt` outside (exterior, or reached from a hole point) and inside.
+void mark_domain(Cdt& cdt, const std::vector<K::Point_2>& holes) {
+  for (auto f : cdt.all_face_handles()) f->info().state = 0;
+  flood(cdt.infinite_face(), 1);
+  // Faces around the infinite vertex that the flood did not reach through the hull edges.
+  for (auto f : cdt.all_face_handles())
+    if (cdt.is_infinite(f)) flood(f, 1);
+  for (const auto& h : holes) {
+    auto f = cdt.locate(h);
+    if (f != nullptr && !cdt.is_infinite(f)) flood(f, 1);
+  }
+  for (auto f : cdt.finite_face_handles())
+    if (f->info().state == 0) f->info().state = 2;
+}
+
+} // namespace
+
+Point3 newell_normal(const std::vector<Point3>& loop) {
+  Point3 n{0, 0, 0};
+  const std::size_t k = loop.size();
+  for (std::size_t i = 0; i < k; ++i) {
+    const Point3& a = loop[i];
+    const Point3& b = loop[(i + 1) % k];
+    n.x += (a.y - b.y) * (a.z + b.z);
+    n.y += (a.z - b.z) * (a.x + b.x);
+    n.z += (a.x - b.x) * (a.y + b.y);
+  }
+  return n;
+}
+
+std::vector<FacetTriangulation> triangulate_facets(const Plc& plc, std::vector<Issue>& issues) {
+  std::vector<FacetTriangulation> out(plc.facets.size());
+  for (std::size_t fi = 0; fi < plc.facets.size(); ++fi) {
+    const Facet& f = plc.facets[fi];
+    const Projection pr = projection_for(f.normal);
+    Cdt cdt;
+    try {
+      // Corners first, so that every PLC point is one CDT vertex.
+      bool collision = false;
+      for (const auto& poly : f.polygons) {
+        for (PointId id : poly) {
+          const std::size_t before = cdt.number_of_vertices();
+          auto v = cdt.insert(pr(plc.points[id]));
+          if (cdt.number_of_vertices() == before && v->info() != id) collision = true;
+          v->info() = id;
+        }
+      }
+      if (collision) {
+        issues.push_back({"degenerate",
+                          describe_facet(plc, fi) +
+                              ": two of its corners coincide in the facet's plane",
+                          plc.points[f.polygons[0][0]]});
+        continue;
+      }
+      for (const auto& poly : f.polygons) {
+        const std::size_t k = poly.size();
+        if (k < 2) continue;
+        const std::size_t edges = k == 2 ? 1 : k;
+        for (std::size_t i = 0; i < edges; ++i)
+          cdt.insert_constraint(pr(plc.points[poly[i]]), pr(plc.points[poly[(i + 1) % k]]));
+      }
+    } catch (const std::exception&) { // CGAL's Intersection_of_constraints_exception
+      issues.push_back({"intersection",
+                        describe_facet(plc, fi) +
+                            ": its boundary edges cross, overlap or pass through one of its corners",
+                        plc.points[f.polygons[0][0]]});
+      continue;
+    }
+    std::vector<K::Point_2> holes;
+    for (const auto& h : f.holes) holes.push_back(pr(h));
+    mark_domain(cdt, holes);
+    auto& tris = out[fi].triangles;
+    for (auto face : cdt.finite_face_handles()) {
+      if (face->info().state != 2) continue;
+      std::array<PointId, 3> t{face->vertex(0)->info(), face->vertex(1)->info(),
+                               face->vertex(2)->info()};
+      if (pr.flip) std::swap(t[1], t[2]);
+      tris.push_back(t);
+    }
+    out[fi].ok = true;
+    if (tris.empty())
+      issues.push_back({"degenerate", describe_facet(plc, fi) + ": encloses no area",
+                        plc.points[f.polygons[0][0]]});
+  }
+  return out;
+}
+
+bool point_inside_loop(const std::vector<Point3>& loop, const Point3& normal, Point3& inside) {
+  const Projection pr = projection_for(normal);
+  Cdt cdt;
+  std::vector<Cdt::Vertex_handle> vs;
+  try {
+    for (std::size_t i = 0; i < loop.size(); ++i) {
+      auto v = cdt.insert(pr(loop[i]));
+      v->info() = static_cast<PointId>(i);
+      vs.push_back(v);
+    }
+    for (std::size_t i = 0; i < loop.size(); ++i)
+      cdt.insert_constraint(vs[i], vs[(i + 1) % loop.size()]);
+  } catch (const std::exception&) {
+    return false;
+  }
+  mark_domain(cdt, {});
+  double best = 0;
+  bool found = false;
+  for (auto face : cdt.finite_face_handles()) {
+    if (face->info().state != 2) continue;
+    const double a = std::fabs(CGAL::area(face->vertex(0)->point(), face->vertex(1)->point(),
+                                          face->vertex(2)->point()));
+    if (a <= best) continue;
+    best = a;
+    const Point3& p = loop[face->vertex(0)->info()];
+    const Point3& q = loop[face->vertex(1)->info()];
+    const Point3& r = loop[face->vertex(2)->info()];
+    inside = {(p.x + q.x + r.x) / 3, (p.y + q.y + r.y) / 3, (p.z + q.z + r.z) / 3};
+    found = true;
+  }
+  return found;
+}
+
+namespace {
+Point3 cross(const Point3& a, const Point3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+Point3 sub(const Point3& a, const Point3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+} // namespace
+
+double enclosed_volume(const Plc& plc, const std::vector<FacetTriangulation>& tri) {
+  double v = 0;
+  for (const auto& ft : tri) {
+    for (const auto& t : ft.triangles) {
+      const Point3& a = plc.points[t[0]];
+      const Point3& b = plc.points[t[1]];
+      const Point3& c = plc.points[t[2]];
+      const Point3 n = cross(b, c);
+      v += (a.x * n.x + a.y * n.y + a.z * n.z) / 6.0;
+    }
+  }
+  return v;
+}
+
+double total_area(const Plc& plc, const std::vector<FacetTriangulation>& tri) {
+  double area = 0;
+  for (const auto& ft : tri) {
+    for (const auto& t : ft.triangles) {
+      const Point3 n = cross(sub(plc.points[t[1]], plc.points[t[0]]),
+                             sub(plc.points[t[2]], plc.points[t[0]]));
+      area += 0.5 * std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
+    }
+  }
+  return area;
+}
+
+} // namespace collarmesh::importers

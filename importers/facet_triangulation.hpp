@@ -1,0 +1,40 @@
+// Import stage: the triangulation of each planar facet in its own plane (CGAL's constrained
+// Delaunay triangulation), used by the validator, the angle measurement and the volume.
+//
+// The facet is projected onto the coordinate plane its normal is most aligned with, which
+// needs no arithmetic, so CGAL's exact 2D predicates decide on the input's own numbers.
+#pragma once
+
+#include "collarmesh/plc.hpp"
+#include "plc_builder.hpp"
+
+#include <array>
+#include <vector>
+
+namespace collarmesh::importers {
+
+struct FacetTriangulation {
+  /// Triangles of the facet (holes and exterior removed), counter-clockwise seen from the side
+  /// the facet's normal points to. No Steiner points: corners are PLC points.
+  std::vector<std::array<PointId, 3>> triangles;
+  bool ok = false; ///< false if the facet could not be triangulated (an issue says why)
+};
+
+/// Triangulates every facet; a facet whose boundaries cross or touch other than at shared
+/// corners gets an Issue and an empty triangulation.
+std::vector<FacetTriangulation> triangulate_facets(const Plc& plc, std::vector<Issue>& issues);
+
+/// A point strictly inside the simple polygon `loop` (lying in a plane with normal `normal`),
+/// for TetGen's facet hole points. Returns false if the loop encloses no area.
+bool point_inside_loop(const std::vector<Point3>& loop, const Point3& normal, Point3& inside);
+
+/// Newell's normal of a polygon (not normalised: its length is twice the area).
+Point3 newell_normal(const std::vector<Point3>& loop);
+
+/// Sum over facets of (1/3) c.A, the divergence theorem with each facet oriented by its normal:
+/// the enclosed volume when facets are oriented outward (surface meshes, CAD).
+double enclosed_volume(const Plc& plc, const std::vector<FacetTriangulation>& tri);
+/// Total area of the facets.
+double total_area(const Plc& plc, const std::vector<FacetTriangulation>& tri);
+
+} // namespace collarmesh::importers

@@ -1,0 +1,416 @@
+// Import stage, PLC build: weld coincident points, merge coplanar adjacent polygons of one
+// source into facets (with their holes), derive the segments, and count everything it changed.
+#include "plc_builder.hpp"
+#include "facet_triangulation.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <unordered_map>
+
+namespace collarmesh::importers {
+
+namespace {
+
+Point3 sub(const Point3& a, const Point3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+double dot(const Point3& a, const Point3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+double norm(const Point3& a) { return std::sqrt(dot(a, a)); }
+Point3 scaled(const Point3& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+
+std::uint64_t edge_key(PointId a, PointId b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(a) << 32) | b;
+}
+
+// Welds points closer than `tol` on a hash grid of cell `tol`: the first point (in file order)
+// of a cluster represents it, so the result does not depend on anything but the input.
+std::vector<PointId> weld(const std::vector<Point3>& pts, double tol, std::vector<Point3>& out) {
+  std::vector<PointId> map(pts.size());
+  if (tol <= 0) {
+    std::map<Point3, PointId> seen;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      auto [it, fresh] = seen.emplace(pts[i], static_cast<PointId>(out.size()));
+      if (fresh) out.push_back(pts[i]);
+      map[i] = it->second;
+    }
+    return map;
+  }
+  struct CellHash {
+    std::size_t operator()(const std::array<long long, 3>& c) const {
+      return std::hash<long long>()(c[0] * 73856093LL ^ c[1] * 19349663LL ^ c[2] * 83492791LL);
+    }
+  };
+  std::unordered_map<std::array<long long, 3>, std::vector<PointId>, CellHash> grid;
+  auto cell_of = [&](const Point3& p) {
+    return std::array<long long, 3>{static_cast<long long>(std::floor(p.x / tol)),
+                                    static_cast<long long>(std::floor(p.y / tol)),
+                                    static_cast<long long>(std::floor(p.z / tol))};
+  };
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const auto c = cell_of(pts[i]);
+    PointId found = static_cast<PointId>(-1);
+    for (long long dx = -1; dx <= 1 && found == PointId(-1); ++dx)
+      for (long long dy = -1; dy <= 1 && found == PointId(-1); ++dy)
+        for (long long dz = -1; dz <= 1 && found == PointId(-1); ++dz) {
+          auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == grid.end()) continue;
+          for (PointId q : it->second)
+            if (norm(sub(out[q], pts[i])) <= tol) {
+              found = q;
+              break;
+            }
+        }
+    if (found == PointId(-1)) {
+      found = static_cast<PointId>(out.size());
+      out.push_back(pts[i]);
+      grid[c].push_back(found);
+    }
+    map[i] = found;
+  }
+  return map;
+}
+
+struct Plane {
+  Point3 n; // unit
+  double d; // n.x = d on the plane
+};
+
+// The input polygons, welded, with what the merge needs to know of each.
+struct WorkPolygon {
+  std::vector<std::vector<PointId>> loops;
+  Point3 normal; // unit, from the first loop; zero if it has no area
+  bool mergeable = false;
+};
+
+} // namespace
+
+std::string format_point(const Point3& p) { return fmt::format("({:.9g}, {:.9g}, {:.9g})", p.x, p.y, p.z); }
+
+std::string describe_facet(const Plc& plc, std::size_t f) {
+  const Facet& facet = plc.facets[f];
+  std::string s = fmt::format("facet {}", f);
+  std::vector<std::string> parts;
+  if (facet.source >= 0 && facet.source < static_cast<std::int32_t>(plc.sources.size())) {
+    const Source& src = plc.sources[facet.source];
+    parts.push_back(src.name.empty() ? fmt::format("{} {}", to_string(src.kind), src.id)
+                                     : fmt::format("{} '{}'", to_string(src.kind), src.name));
+  }
+  if (facet.marker != 0) parts.push_back(fmt::format("marker {}", facet.marker));
+  if (facet.line > 0) parts.push_back(fmt::format("line {}", facet.line));
+  if (facet.source < 0 && !facet.input_polygons.empty()) {
+    if (facet.input_polygons.size() == 1)
+      parts.push_back(fmt::format("input face {}", facet.input_polygons[0]));
+    else
+      parts.push_back(fmt::format("input faces {}..", facet.input_polygons[0]));
+  }
+  if (!parts.empty()) {
+    s += " (";
+    for (std::size_t i = 0; i < parts.size(); ++i) s += (i ? ", " : "") + parts[i];
+    s += ")";
+  }
+  return s;
+}
+
+BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
+  BuildResult result;
+  BuildReport& rep = result.report;
+  Plc& plc = result.plc;
+  rep.input_points = soup.points.size();
+  rep.input_polygons = soup.polygons.size();
+  plc.expects_volume = soup.expects_volume && !options.allow_open;
+  plc.sources = soup.sources;
+  plc.holes = soup.holes;
+  plc.regions = soup.regions;
+
+  Box3 box;
+  for (const auto& p : soup.points) box.add(p);
+  rep.diagonal = box.diagonal();
+  rep.weld_tolerance_abs = options.weld_tolerance * rep.diagonal;
+  rep.coplanar_tolerance_abs = options.coplanar_tolerance * rep.diagonal;
+  rep.merged_coplanar = options.merge_coplanar.value_or(!soup.is_plc);
+
+  // 1. Weld.
+  std::vector<Point3> welded;
+  const std::vector<PointId> wmap = weld(soup.points, rep.weld_tolerance_abs, welded);
+  rep.points_welded = soup.points.size() - welded.size();
+
+  // 2. Welded polygons; consecutive repeated corners removed and counted, collapses reported.
+  std::vector<WorkPolygon> work(soup.polygons.size());
+  for (std::size_t i = 0; i < soup.polygons.size(); ++i) {
+    const SoupPolygon& sp = soup.polygons[i];
+    WorkPolygon& wp = work[i];
+    for (const auto& loop : sp.loops) {
+      std::vector<PointId> l;
+      for (std::uint32_t v : loop) {
+        const PointId w = wmap[v];
+        if (!l.empty() && l.back() == w) {
+          ++rep.repeated_corners_removed;
+          continue;
+        }
+        l.push_back(w);
+      }
+      if (l.size() > 1 && l.front() == l.back() && loop.size() > 2) {
+        l.pop_back();
+        ++rep.repeated_corners_removed;
+      }
+      if (loop.size() >= 3 && l.size() < 3) {
+        result.issues.push_back(
+            {"degenerate",
+             fmt::format("input polygon {}{}: has fewer than 3 distinct corners (after welding "
+                         "points closer than {:.3g})",
+                         i, sp.line ? fmt::format(" (line {})", sp.line) : "",
+                         rep.weld_tolerance_abs),
+             welded[l.empty() ? 0 : l[0]]});
+      }
+      wp.loops.push_back(std::move(l));
+    }
+    if (!wp.loops.empty() && wp.loops[0].size() >= 3) {
+      std::vector<Point3> pts;
+      for (PointId v : wp.loops[0]) pts.push_back(welded[v]);
+      const Point3 n = newell_normal(pts);
+      const double len = norm(n);
+      if (len > 0) wp.normal = scaled(n, 1 / len);
+      wp.mergeable = rep.merged_coplanar && wp.loops.size() == 1 && sp.hole_points.empty() && len > 0;
+    }
+  }
+
+  // 3. Facets: merge coplanar neighbours of one source across edges two polygons share.
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> edge_polygons;
+  if (rep.merged_coplanar) {
+    for (std::uint32_t i = 0; i < work.size(); ++i) {
+      if (!work[i].mergeable) continue;
+      const auto& l = work[i].loops[0];
+      for (std::size_t k = 0; k < l.size(); ++k) edge_polygons[edge_key(l[k], l[(k + 1) % l.size()])].push_back(i);
+    }
+    // Edges that also bound an unmergeable polygon count for the "exactly two" rule too.
+    for (std::uint32_t i = 0; i < work.size(); ++i) {
+      if (work[i].mergeable) continue;
+      for (const auto& l : work[i].loops) {
+        if (l.size() < 2) continue;
+        const std::size_t edges = l.size() == 2 ? 1 : l.size();
+        for (std::size_t k = 0; k < edges; ++k) {
+          auto it = edge_polygons.find(edge_key(l[k], l[(k + 1) % l.size()]));
+          if (it != edge_polygons.end()) it->second.push_back(static_cast<std::uint32_t>(-1));
+        }
+      }
+    }
+  }
+
+  std::vector<char> used_point(welded.size(), 0);
+  std::vector<char> boundary_point(welded.size(), 0);
+  std::vector<int> group_of(work.size(), -1);
+  for (std::uint32_t seed = 0; seed < work.size(); ++seed) {
+    if (group_of[seed] >= 0) continue;
+    const SoupPolygon& sp = soup.polygons[seed];
+    Facet facet;
+    facet.marker = sp.marker;
+    facet.source = sp.source;
+    facet.line = sp.line;
+    facet.normal = work[seed].normal;
+    group_of[seed] = static_cast<int>(plc.facets.size());
+    std::vector<std::uint32_t> members{seed};
+    if (work[seed].mergeable) {
+      // Flood across edges with exactly two polygons; every member is tested against the
+      // seed's plane, so a gently curved surface never drifts into one "planar" facet.
+      const Plane plane{work[seed].normal, dot(work[seed].normal, welded[work[seed].loops[0][0]])};
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        const auto& l = work[members[m]].loops[0];
+        for (std::size_t k = 0; k < l.size(); ++k) {
+          const auto& inc = edge_polygons[edge_key(l[k], l[(k + 1) % l.size()])];
+          if (inc.size() != 2) continue;
+          const std::uint32_t other = inc[0] == members[m] ? inc[1] : inc[0];
+          if (other == static_cast<std::uint32_t>(-1) || group_of[other] >= 0) continue;
+          const WorkPolygon& o = work[other];
+          if (!o.mergeable || soup.polygons[other].source != sp.source ||
+              soup.polygons[other].marker != sp.marker || dot(o.normal, plane.n) <= 0)
+            continue;
+          bool coplanar = true;
+          for (PointId v : o.loops[0])
+            if (std::fabs(dot(plane.n, welded[v]) - plane.d) > rep.coplanar_tolerance_abs) {
+              coplanar = false;
+              break;
+            }
+          if (!coplanar) continue;
+          group_of[other] = group_of[seed];
+          members.push_back(other);
+        }
+      }
+    }
+    std::sort(members.begin(), members.end());
+    facet.input_polygons = members;
+    if (members.size() == 1) {
+      facet.polygons = work[seed].loops;
+      facet.holes = sp.hole_points;
+    } else {
+      rep.polygons_merged += members.size();
+      // Boundary: directed member edges whose reverse is not a member edge.
+      std::unordered_map<std::uint64_t, int> count;
+      for (auto m : members) {
+        const auto& l = work[m].loops[0];
+        for (std::size_t k = 0; k < l.size(); ++k) ++count[edge_key(l[k], l[(k + 1) % l.size()])];
+      }
+      std::multimap<PointId, PointId> out_edges;
+      for (auto m : members) {
+        const auto& l = work[m].loops[0];
+        for (std::size_t k = 0; k < l.size(); ++k) {
+          const PointId a = l[k], b = l[(k + 1) % l.size()];
+          if (count[edge_key(a, b)] == 1) out_edges.emplace(a, b);
+        }
+      }
+      // Trace loops; at a corner where the region touches itself, take the outgoing edge that
+      // comes first clockwise from the incoming one, so that each loop keeps the facet on its
+      // left.
+      const Point3 n = facet.normal;
+      const Point3 u = std::fabs(n.x) < 0.9 ? Point3{0, -n.z, n.y} : Point3{-n.z, 0, n.x};
+      const double ul = norm(u);
+      const Point3 e1 = scaled(u, 1 / ul);
+      const Point3 e2{n.y * e1.z - n.z * e1.y, n.z * e1.x - n.x * e1.z, n.x * e1.y - n.y * e1.x};
+      auto angle_of = [&](PointId a, PointId b) {
+        const Point3 d = sub(welded[b], welded[a]);
+        return std::atan2(dot(d, e2), dot(d, e1));
+      };
+      std::vector<std::vector<PointId>> loops;
+      while (!out_edges.empty()) {
+        auto first = out_edges.begin();
+        std::vector<PointId> loop{first->first};
+        PointId prev = first->first, cur = first->second;
+        out_edges.erase(first);
+        while (cur != loop.front()) {
+          loop.push_back(cur);
+          auto range = out_edges.equal_range(cur);
+          if (range.first == range.second) break; // open chain: cannot happen for a region
+          auto pick = range.first;
+          if (std::next(range.first) != range.second) {
+            const double back = angle_of(cur, prev);
+            double best = 1e9;
+            for (auto it = range.first; it != range.second; ++it) {
+              double cw = back - angle_of(cur, it->second);
+              while (cw <= 0) cw += 2 * M_PI;
+              if (cw < best) {
+                best = cw;
+                pick = it;
+              }
+            }
+          }
+          prev = cur;
+          cur = pick->second;
+          out_edges.erase(pick);
+        }
+        loops.push_back(std::move(loop));
+      }
+      // The outer loop has the largest positive area about the normal; the others are holes.
+      std::vector<double> area(loops.size());
+      for (std::size_t i = 0; i < loops.size(); ++i) {
+        std::vector<Point3> pts;
+        for (PointId v : loops[i]) pts.push_back(welded[v]);
+        area[i] = 0.5 * dot(newell_normal(pts), n);
+      }
+      std::size_t outer = std::max_element(area.begin(), area.end()) - area.begin();
+      facet.polygons.push_back(loops[outer]);
+      for (std::size_t i = 0; i < loops.size(); ++i) {
+        if (i == outer) continue;
+        facet.polygons.push_back(loops[i]);
+        if (area[i] < 0) {
+          std::vector<Point3> pts;
+          for (PointId v : loops[i]) pts.push_back(welded[v]);
+          Point3 h;
+          if (point_inside_loop(pts, n, h)) facet.holes.push_back(h);
+        }
+      }
+    }
+    for (const auto& l : facet.polygons)
+      for (PointId v : l) used_point[v] = boundary_point[v] = 1;
+    for (auto m : members)
+      for (const auto& l : work[m].loops)
+        for (PointId v : l)
+          if (!boundary_point[v]) used_point[v] = 2; // inside a merged facet
+    plc.facets.push_back(std::move(facet));
+  }
+
+  // Polygons of fewer than 3 corners are segments or points in TetGen's files: they stay as
+  // polygons of their facet; a facet made only of such polygons is no facet but features.
+  std::vector<Facet> facets;
+  std::vector<std::pair<PointId, PointId>> loose_segments;
+  std::vector<PointId> loose_points;
+  for (auto& f : plc.facets) {
+    const bool has_area = std::any_of(f.polygons.begin(), f.polygons.end(),
+                                      [](const auto& l) { return l.size() >= 3; });
+    if (has_area) {
+      facets.push_back(std::move(f));
+      continue;
+    }
+    for (const auto& l : f.polygons) {
+      if (l.size() == 2) loose_segments.emplace_back(l[0], l[1]);
+      if (l.size() == 1) loose_points.push_back(l[0]);
+    }
+  }
+  plc.facets = std::move(facets);
+
+  // 4. Curves (B-rep edges) map onto segments.
+  std::vector<std::pair<std::uint64_t, std::int32_t>> curve_pieces;
+  for (const auto& c : soup.curves) {
+    for (std::size_t k = 0; k + 1 < c.points.size(); ++k) {
+      const PointId a = wmap[c.points[k]], b = wmap[c.points[k + 1]];
+      if (a == b) continue;
+      curve_pieces.emplace_back(edge_key(a, b), c.source);
+      used_point[a] = used_point[b] = 1;
+    }
+  }
+
+  // 5. Keep used points (and, for PLC files, the isolated point features), renumbered.
+  std::vector<PointId> renumber(welded.size(), static_cast<PointId>(-1));
+  for (PointId v : loose_points) used_point[v] = 1;
+  for (const auto& s : loose_segments) used_point[s.first] = used_point[s.second] = 1;
+  for (std::size_t i = 0; i < welded.size(); ++i) {
+    if (used_point[i] == 2) {
+      ++rep.interior_points_removed;
+      continue;
+    }
+    if (used_point[i] == 0) {
+      if (!soup.keeps_isolated_points) {
+        ++rep.unused_points_removed;
+        continue;
+      }
+      ++rep.isolated_points;
+    }
+    renumber[i] = static_cast<PointId>(plc.points.size());
+    plc.points.push_back(welded[i]);
+  }
+  if (!soup.point_markers.empty()) {
+    plc.point_markers.assign(plc.points.size(), 0);
+    for (std::size_t i = 0; i < soup.points.size(); ++i)
+      if (renumber[wmap[i]] != PointId(-1)) plc.point_markers[renumber[wmap[i]]] = soup.point_markers[i];
+  }
+  for (auto& f : plc.facets)
+    for (auto& l : f.polygons)
+      for (auto& v : l) v = renumber[v];
+
+  // 6. Segments: every facet boundary edge, every loose segment and curve piece, once.
+  std::map<std::uint64_t, std::size_t> seg_index;
+  auto add_segment = [&](PointId a, PointId b) -> std::size_t {
+    if (a > b) std::swap(a, b);
+    auto [it, fresh] = seg_index.emplace(edge_key(a, b), plc.segments.size());
+    if (fresh) plc.segments.push_back({a, b, -1});
+    return it->second;
+  };
+  for (const auto& f : plc.facets)
+    for (const auto& l : f.polygons) {
+      if (l.size() < 2) continue;
+      const std::size_t edges = l.size() == 2 ? 1 : l.size();
+      for (std::size_t k = 0; k < edges; ++k) add_segment(l[k], l[(k + 1) % l.size()]);
+    }
+  for (const auto& [a, b] : loose_segments) add_segment(renumber[a], renumber[b]);
+  for (const auto& [key, source] : curve_pieces) {
+    const PointId a = renumber[key >> 32], b = renumber[key & 0xffffffffu];
+    const std::size_t before = plc.segments.size();
+    const std::size_t s = add_segment(a, b);
+    if (plc.segments.size() > before) ++rep.curve_segments_off_facets;
+    plc.segments[s].curve = source;
+  }
+  return result;
+}
+
+} // namespace collarmesh::importers

@@ -1,0 +1,66 @@
+// Import stage, PLC build (DESIGN.md step 2): weld, merge coplanar polygons into facets, derive
+// segments. What it changes it counts in the report; what it cannot make valid it lists as
+// issues for the validator's verdict, never repairing silently.
+#pragma once
+
+#include "collarmesh/plc.hpp"
+#include "collarmesh/surface_soup.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace collarmesh::importers {
+
+struct BuildOptions {
+  /// Points closer than this, times the bounding box diagonal, are one point.
+  double weld_tolerance = 1e-10;
+  /// Adjacent polygons of one source whose corners lie within this distance, times the
+  /// diagonal, of a facet's plane are merged into the facet; also the planarity tolerance the
+  /// validator applies to facets.
+  double coplanar_tolerance = 1e-9;
+  /// Merge coplanar adjacent polygons. Unset: on for surface meshes and CAD, off for PLC files
+  /// (their facets are taken as written).
+  std::optional<bool> merge_coplanar;
+  /// Accept edges that bound a single facet (no closed volume expected).
+  bool allow_open = false;
+};
+
+/// One thing that keeps the input from being a valid PLC (or a degenerate element): what, which
+/// elements, and where.
+struct Issue {
+  std::string check;   ///< short key: "degenerate", "non_planar", "intersection", "open", ...
+  std::string message; ///< names the elements, with their source
+  Point3 where;
+};
+
+struct BuildReport {
+  double diagonal = 0;
+  double weld_tolerance_abs = 0;
+  double coplanar_tolerance_abs = 0;
+  bool merged_coplanar = false;
+  std::size_t input_points = 0;
+  std::size_t input_polygons = 0;
+  std::size_t points_welded = 0;          ///< input points that became another point
+  std::size_t repeated_corners_removed = 0; ///< a corner repeated next to itself in a polygon
+  std::size_t polygons_merged = 0;        ///< input polygons that joined a facet of several
+  std::size_t interior_points_removed = 0;  ///< points inside merged facets, on no boundary
+  std::size_t unused_points_removed = 0;    ///< surface mesh points no polygon uses
+  std::size_t isolated_points = 0;          ///< point features kept (PLC formats)
+  std::size_t curve_segments_off_facets = 0;
+};
+
+struct BuildResult {
+  Plc plc;
+  BuildReport report;
+  std::vector<Issue> issues;
+};
+
+BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options = {});
+
+/// Writes a point as "(x, y, z)" for messages.
+std::string format_point(const Point3& p);
+/// Names a facet for messages: "facet 12 (brep_face 7, marker 7, line 40)".
+std::string describe_facet(const Plc& plc, std::size_t f);
+
+} // namespace collarmesh::importers

@@ -1,0 +1,40 @@
+# collarmesh test suite: unit tests per stage (GoogleTest through CTest), end-to-end tests of
+# the command line. Corpus sweeps skip with a message where ../shared/corpus is absent.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+get_filename_component(COLLARMESH_CORPUS "${PROJECT_SOURCE_DIR}/../shared/corpus" ABSOLUTE)
+set(COLLARMESH_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+function(collarmesh_unit_test name)
+  add_executable(${name} unit/${name}.cpp)
+  target_link_libraries(${name} PRIVATE GTest::gtest_main ${ARGN})
+  target_compile_definitions(${name} PRIVATE
+    COLLARMESH_CORPUS="${COLLARMESH_CORPUS}" COLLARMESH_TEST_DATA="${COLLARMESH_TEST_DATA}"
+    COLLARMESH_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+collarmesh_unit_test(test_import_tetgen collarmesh_read_text)
+collarmesh_unit_test(test_import_medit collarmesh_read_text)
+collarmesh_unit_test(test_import_surface_mesh collarmesh_read_surface)
+collarmesh_unit_test(test_import_cad collarmesh_read_cad)
+target_include_directories(test_import_cad SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+target_link_libraries(test_import_cad PRIVATE TKernel TKMath TKG3d TKBRep TKGeomBase TKTopAlgo
+                                              TKPrim TKBO TKXSBase TKSTEP)
+collarmesh_unit_test(test_plc_builder collarmesh_importers)
+collarmesh_unit_test(test_validate collarmesh_importers)
+collarmesh_unit_test(test_angles collarmesh_importers)
+collarmesh_unit_test(test_export_poly collarmesh_importers collarmesh_exporters)
+
+# End-to-end: the command line on inputs the project makes, and on the corpus.
+add_test(NAME e2e_inspect_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/inspect_cli.sh $<TARGET_FILE:collarmesh>
+          ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_inspect)
+add_test(NAME e2e_example_bracket
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/example_bracket.sh $<TARGET_FILE:collarmesh>
+          $<TARGET_FILE:make_example_bracket> ${CMAKE_CURRENT_BINARY_DIR}/e2e_bracket)
+add_test(NAME e2e_corpus_inspect
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/corpus_inspect.sh $<TARGET_FILE:collarmesh>
+          ${COLLARMESH_CORPUS} ${CMAKE_CURRENT_BINARY_DIR}/e2e_corpus)
+set_tests_properties(e2e_corpus_inspect PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE 77)
