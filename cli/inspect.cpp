@@ -32,6 +32,7 @@ InspectResult run_inspect(const InspectOptions& options) {
   importers::ValidationOptions vo;
   vo.planarity_tolerance_abs = r.built.report.coplanar_tolerance_abs;
   r.validation = importers::validate_plc(plc, tri, vo, r.built.issues);
+  r.volume_known = !r.soup.is_plc;
   r.volume = importers::enclosed_volume(plc, tri);
   r.area = importers::total_area(plc, tri);
   r.seconds_validate = since(t0);

@@ -25,6 +25,9 @@ struct InspectResult {
   importers::ValidationSummary validation;
   AngleReport angles;
   double volume = 0, area = 0;
+  /// The facets carry the orientation of their source (surface meshes, CAD), so `volume` is the
+  /// enclosed volume; TetGen facets carry none.
+  bool volume_known = false;
   double seconds_read = 0, seconds_build = 0, seconds_validate = 0, seconds_angles = 0;
   bool valid() const { return built.issues.empty(); }
 };

@@ -70,7 +70,8 @@ json to_json(const InspectResult& r) {
                 {"isolated_points", b.isolated_points},
                 {"curve_segments_off_facets", b.curve_segments_off_facets}};
   j["reader_notes"] = r.soup.notes;
-  json vol = {{"enclosed", r.volume}, {"area", r.area}};
+  json vol = {{"enclosed", r.volume_known ? json(r.volume) : json(nullptr)}, {"area", r.area}};
+  if (!r.volume_known) vol["note"] = "TetGen facets carry no orientation: the enclosed volume is not computed";
   if (r.soup.reference_volume >= 0) {
     vol["reference"] = r.soup.reference_volume;
     vol["relative_difference"] =

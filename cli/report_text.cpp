@@ -49,7 +49,10 @@ void print_text(const InspectResult& r, std::FILE* out) {
              b.points_welded, b.repeated_corners_removed, b.merged_coplanar ? "on" : "off",
              b.polygons_merged, b.interior_points_removed, b.unused_points_removed, b.isolated_points);
   for (const auto& n : r.soup.notes) fmt::print(out, "  note      {}\n", n);
-  fmt::print(out, "  volume    {:.9g} enclosed, area {:.9g}", r.volume, r.area);
+  if (r.volume_known)
+    fmt::print(out, "  volume    {:.9g} enclosed, area {:.9g}", r.volume, r.area);
+  else
+    fmt::print(out, "  area      {:.9g} (TetGen facets carry no orientation: no enclosed volume)", r.area);
   if (r.soup.reference_volume >= 0)
     fmt::print(out, "; reference {:.9g} (relative difference {:.2e})", r.soup.reference_volume,
                r.soup.reference_volume > 0

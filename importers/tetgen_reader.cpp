@@ -155,7 +155,7 @@ SurfaceSoup read_poly(const std::string& path) {
   soup.polygons.reserve(nfacets);
   for (std::size_t f = 0; f < nfacets; ++f) {
     SoupPolygon facet;
-    facet.line = in.line();
+    facet.line = in.token_line();
     const std::size_t npolygons = in.count("number of polygons", 2);
     if (npolygons == 0) in.fail("a facet with no polygon");
     const std::size_t nholes = in.end_of_line() ? 0 : in.count("number of holes", 8);
@@ -199,7 +199,7 @@ SurfaceSoup read_smesh(const std::string& path) {
   soup.polygons.reserve(nfacets);
   for (std::size_t f = 0; f < nfacets; ++f) {
     SoupPolygon facet;
-    facet.line = in.line();
+    facet.line = in.token_line();
     const std::size_t ncorners = in.count("number of corners", 2);
     if (ncorners == 0) in.fail("a facet with no corner");
     std::vector<std::uint32_t> loop;

@@ -24,6 +24,11 @@ public:
   /// Line of the token next() would return (or of the last token at the end of the file).
   long line() const { return line_; }
   std::size_t size_bytes() const { return text_.size(); }
+  /// Line of the next token (skips blanks and comments to find it).
+  long token_line() {
+    skip_blanks_and_comments(true);
+    return line_;
+  }
 
   /// True at the end of the file (only whitespace and comments remain).
   bool at_end();

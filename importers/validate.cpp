@@ -292,6 +292,9 @@ ValidationSummary validate_plc(const Plc& plc, const std::vector<FacetTriangulat
     }
   }
 
+  if (plc.expects_volume && plc.facets.empty())
+    rep.add("open", "no facet: nothing encloses a volume", plc.points.empty() ? Point3{} : plc.points[0]);
+
   sum.non_planar = rep.count("non_planar");
   sum.intersections = rep.count("intersection");
   sum.degenerate = rep.count("degenerate");

@@ -1,0 +1,65 @@
+// Tests: build, triangulate, validate and measure a soup in one call, and soups made by hand.
+#pragma once
+
+#include "angles.hpp"
+#include "facet_triangulation.hpp"
+#include "plc_builder.hpp"
+#include "validate.hpp"
+
+#include <string>
+#include <vector>
+
+namespace collarmesh::test {
+
+struct Analyzed {
+  importers::BuildResult built;
+  std::vector<importers::FacetTriangulation> tri;
+  importers::ValidationSummary validation;
+  AngleReport angles;
+  const Plc& plc() const { return built.plc; }
+  const std::vector<importers::Issue>& issues() const { return built.issues; }
+  bool has_issue(const std::string& check) const {
+    for (const auto& i : built.issues)
+      if (i.check == check) return true;
+    return false;
+  }
+};
+
+inline Analyzed analyze(const SurfaceSoup& soup, const importers::BuildOptions& options = {}) {
+  Analyzed a;
+  a.built = importers::build_plc(soup, options);
+  a.tri = importers::triangulate_facets(a.built.plc, a.built.issues);
+  importers::ValidationOptions vo;
+  vo.planarity_tolerance_abs = a.built.report.coplanar_tolerance_abs;
+  a.validation = importers::validate_plc(a.built.plc, a.tri, vo, a.built.issues);
+  a.angles = importers::measure_angles(a.built.plc, a.tri, 5);
+  return a;
+}
+
+/// A soup of polygons given by corner indices, as a surface mesh reader makes it.
+inline SurfaceSoup soup_of(std::vector<Point3> points, std::vector<std::vector<std::uint32_t>> faces,
+                           bool is_plc = false) {
+  SurfaceSoup s;
+  s.file = "(test)";
+  s.format = is_plc ? "poly" : "off";
+  s.is_plc = is_plc;
+  s.keeps_isolated_points = is_plc;
+  s.points = std::move(points);
+  for (auto& f : faces) {
+    SoupPolygon p;
+    p.loops.push_back(std::move(f));
+    s.polygons.push_back(std::move(p));
+  }
+  return s;
+}
+
+/// The unit cube [0,1]^3 as 12 outward triangles, shifted by (dx, 0, 0).
+inline SurfaceSoup cube_triangles(double dx = 0, double size = 1) {
+  std::vector<Point3> p;
+  for (int i = 0; i < 8; ++i)
+    p.push_back({dx + size * (i & 1), size * ((i >> 1) & 1), size * ((i >> 2) & 1)});
+  return soup_of(p, {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                     {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}});
+}
+
+} // namespace collarmesh::test

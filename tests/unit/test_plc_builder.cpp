@@ -1,0 +1,154 @@
+// Tests of the import stage's PLC build: welding, coplanar merge (with holes, without drift,
+// never across an edge of three or more polygons), segments, and what is counted.
+#include "plc_support.hpp"
+#include "readers.hpp"
+#include "test_support.hpp"
+
+#include <cmath>
+#include <set>
+
+using namespace collarmesh;
+using namespace collarmesh::test;
+
+TEST(PlcBuilder, CubeTrianglesMergeIntoSixFacets) {
+  const auto a = analyze(cube_triangles());
+  EXPECT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  EXPECT_EQ(a.plc().points.size(), 8u);
+  EXPECT_EQ(a.plc().facets.size(), 6u);
+  EXPECT_EQ(a.plc().segments.size(), 12u);
+  EXPECT_EQ(a.built.report.polygons_merged, 12u);
+  EXPECT_NEAR(importers::enclosed_volume(a.plc(), a.tri), 1.0, 1e-15);
+}
+
+TEST(PlcBuilder, NoMergeForPlcFiles) {
+  auto soup = cube_triangles();
+  soup.is_plc = true;
+  const auto a = analyze(soup);
+  EXPECT_EQ(a.plc().facets.size(), 12u);
+  EXPECT_EQ(a.plc().segments.size(), 18u);
+}
+
+TEST(PlcBuilder, TwoCubesSharingAFaceKeepElevenFacets) {
+  // cubes.off's shape: the shared face's four edges each bound three polygons.
+  auto left = cube_triangles(0);
+  auto right = cube_triangles(1);
+  SurfaceSoup soup = left;
+  const std::uint32_t base = static_cast<std::uint32_t>(soup.points.size());
+  soup.points.insert(soup.points.end(), right.points.begin(), right.points.end());
+  for (std::size_t i = 0; i < right.polygons.size(); ++i) {
+    if (i == 8 || i == 9) continue; // the right cube's x=1 face is the left cube's x=1 face
+    auto p = right.polygons[i];
+    for (auto& v : p.loops[0]) v += base;
+    soup.polygons.push_back(p);
+  }
+  const auto a = analyze(soup);
+  EXPECT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  EXPECT_EQ(a.built.report.points_welded, 4u);
+  EXPECT_EQ(a.plc().points.size(), 12u);
+  EXPECT_EQ(a.plc().facets.size(), 11u);
+  EXPECT_EQ(a.plc().segments.size(), 20u);
+  // The shared face is one facet with the corners x = 1.
+  int shared = 0;
+  for (const auto& f : a.plc().facets) {
+    bool all_x1 = true;
+    for (auto v : f.polygons[0]) all_x1 &= a.plc().points[v].x == 1;
+    shared += all_x1;
+  }
+  EXPECT_EQ(shared, 1);
+  // Three facets at each edge of the shared face, at 90 degrees: no angle below 90.
+  EXPECT_NEAR(a.angles.facet_facet.min_deg, 90, 1e-12);
+}
+
+TEST(PlcBuilder, AnnulusMergesIntoOneFacetWithAHole) {
+  // A 4x4 square with a 2x2 hole, as 8 triangles.
+  std::vector<Point3> p = {{0, 0, 0}, {4, 0, 0}, {4, 4, 0}, {0, 4, 0},
+                           {1, 1, 0}, {3, 1, 0}, {3, 3, 0}, {1, 3, 0}};
+  auto soup = soup_of(p, {{0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6},
+                          {3, 0, 4}, {3, 4, 7}});
+  const auto a = analyze(soup, [] {
+    importers::BuildOptions o;
+    o.allow_open = true;
+    return o;
+  }());
+  EXPECT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  ASSERT_EQ(a.plc().facets.size(), 1u);
+  const auto& f = a.plc().facets[0];
+  ASSERT_EQ(f.polygons.size(), 2u);
+  EXPECT_EQ(f.polygons[0].size(), 4u);
+  ASSERT_EQ(f.holes.size(), 1u);
+  EXPECT_GT(f.holes[0].x, 1);
+  EXPECT_LT(f.holes[0].x, 3);
+  EXPECT_GT(f.holes[0].y, 1);
+  EXPECT_LT(f.holes[0].y, 3);
+  EXPECT_NEAR(importers::total_area(a.plc(), a.tri), 12, 1e-12);
+}
+
+TEST(PlcBuilder, InteriorPointsOfMergedFacetsAreCounted) {
+  std::vector<Point3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5, 0.5, 0}};
+  auto soup = soup_of(p, {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}});
+  importers::BuildOptions o;
+  o.allow_open = true;
+  const auto a = analyze(soup, o);
+  EXPECT_EQ(a.plc().facets.size(), 1u);
+  EXPECT_EQ(a.built.report.interior_points_removed, 1u);
+  EXPECT_EQ(a.plc().points.size(), 4u);
+}
+
+TEST(PlcBuilder, GentleCurveDoesNotDriftIntoOneFacet) {
+  // A strip bent by 1e-7 per step: each neighbour is coplanar with the last within the
+  // tolerance, but not with the first, so the merge must stop.
+  std::vector<Point3> p;
+  std::vector<std::vector<std::uint32_t>> faces;
+  const int n = 50;
+  for (int i = 0; i <= n; ++i) {
+    const double z = 1e-7 * i * i;
+    p.push_back({double(i), 0, z});
+    p.push_back({double(i), 1, z});
+  }
+  for (std::uint32_t i = 0; i < n; ++i) {
+    faces.push_back({2 * i, 2 * i + 2, 2 * i + 3});
+    faces.push_back({2 * i, 2 * i + 3, 2 * i + 1});
+  }
+  importers::BuildOptions o;
+  o.allow_open = true;
+  const auto a = analyze(soup_of(p, faces), o);
+  EXPECT_GT(a.plc().facets.size(), 2u);
+  EXPECT_EQ(a.validation.non_planar, 0u);
+}
+
+TEST(PlcBuilder, WeldToleranceIsRelativeAndReported) {
+  auto soup = cube_triangles();
+  soup.points.push_back({1e-12, 0, 0}); // a near-duplicate of point 0
+  soup.polygons[0].loops[0][0] = 8;
+  const auto a = analyze(soup);
+  EXPECT_EQ(a.built.report.points_welded, 1u);
+  EXPECT_NEAR(a.built.report.weld_tolerance_abs, 1e-10 * std::sqrt(3.0), 1e-20);
+  EXPECT_EQ(a.plc().points.size(), 8u);
+}
+
+TEST(PlcBuilder, UnusedSurfacePointsAreCountedNotKept) {
+  auto soup = cube_triangles();
+  soup.points.push_back({5, 5, 5});
+  const auto a = analyze(soup);
+  EXPECT_EQ(a.built.report.unused_points_removed, 1u);
+  EXPECT_EQ(a.plc().points.size(), 8u);
+}
+
+TEST(PlcBuilder, PlcIsolatedPointsAreFeatures) {
+  auto soup = cube_triangles();
+  soup.is_plc = true;
+  soup.keeps_isolated_points = true;
+  soup.points.push_back({0.5, 0.5, 0.5});
+  const auto a = analyze(soup);
+  EXPECT_EQ(a.built.report.isolated_points, 1u);
+  EXPECT_EQ(a.plc().points.size(), 9u);
+  EXPECT_TRUE(a.issues().empty());
+}
+
+TEST(PlcBuilder, CollapsedPolygonIsAnIssueNotDropped) {
+  auto soup = cube_triangles();
+  soup.polygons.push_back({});
+  soup.polygons.back().loops = {{0, 1, 1}};
+  const auto a = analyze(soup);
+  EXPECT_TRUE(a.has_issue("degenerate"));
+}
