@@ -26,6 +26,11 @@ find_package(OpenCASCADE REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
+# pybind11, for the Python module the FreeCAD workbench uses, built for the interpreter FreeCAD
+# embeds (/usr/bin/python3): found here so that a missing package is reported at configure time.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python that FreeCAD embeds")
+find_package(Python3 COMPONENTS Interpreter Development)
+find_package(pybind11 CONFIG)
 
 # --- public types ----------------------------------------------------------------------------
 add_library(collarmesh_core STATIC engine/core/names.cpp)

@@ -65,6 +65,8 @@ json to_json(const InspectResult& r) {
                 {"points_welded", b.points_welded},
                 {"repeated_corners_removed", b.repeated_corners_removed},
                 {"polygons_merged", b.polygons_merged},
+                {"non_planar_polygons_split", b.non_planar_polygons_split},
+                {"max_split_deviation", b.max_split_deviation},
                 {"interior_points_removed", b.interior_points_removed},
                 {"unused_points_removed", b.unused_points_removed},
                 {"isolated_points", b.isolated_points},

@@ -48,6 +48,9 @@ void print_text(const InspectResult& r, std::FILE* out) {
              "removed, {} isolated points kept\n",
              b.points_welded, b.repeated_corners_removed, b.merged_coplanar ? "on" : "off",
              b.polygons_merged, b.interior_points_removed, b.unused_points_removed, b.isolated_points);
+  if (b.non_planar_polygons_split)
+    fmt::print(out, "  build     {} non-planar polygons split into triangles (up to {:.3g} from a plane)\n",
+               b.non_planar_polygons_split, b.max_split_deviation);
   for (const auto& n : r.soup.notes) fmt::print(out, "  note      {}\n", n);
   if (r.volume_known)
     fmt::print(out, "  volume    {:.9g} enclosed, area {:.9g}", r.volume, r.area);

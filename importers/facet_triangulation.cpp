@@ -5,6 +5,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 
 #include <fmt/format.h>
 
@@ -102,6 +103,34 @@ Point3 newell_normal(const std::vector<Point3>& loop) {
     n.z += (a.x - b.x) * (a.y + b.y);
   }
   return n;
+}
+
+bool triangulate_polygon_3d(const std::vector<Point3>& loop, std::vector<std::array<std::size_t, 3>>& tris) {
+  std::vector<K::Point_3> poly;
+  for (const auto& p : loop) poly.emplace_back(p.x, p.y, p.z);
+  struct Triple {
+    int a, b, c;
+    Triple(int x, int y, int z) : a(x), b(y), c(z) {}
+  };
+  std::vector<Triple> patch;
+  CGAL::Polygon_mesh_processing::triangulate_hole_polyline(poly, std::back_inserter(patch));
+  if (patch.size() + 2 != loop.size()) return false;
+  tris.clear();
+  for (const auto& t : patch)
+    tris.push_back({static_cast<std::size_t>(t.a), static_cast<std::size_t>(t.b), static_cast<std::size_t>(t.c)});
+  return true;
+}
+
+double planarity_deviation(const std::vector<Point3>& pts, const Point3& normal) {
+  const double len = std::sqrt(normal.x * normal.x + normal.y * normal.y + normal.z * normal.z);
+  if (len == 0 || pts.empty()) return 0;
+  double lo = HUGE_VAL, hi = -HUGE_VAL;
+  for (const auto& p : pts) {
+    const double d = (normal.x * p.x + normal.y * p.y + normal.z * p.z) / len;
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+  }
+  return (hi - lo) / 2;
 }
 
 std::vector<FacetTriangulation> triangulate_facets(const Plc& plc, std::vector<Issue>& issues) {

@@ -28,6 +28,14 @@ std::vector<FacetTriangulation> triangulate_facets(const Plc& plc, std::vector<I
 /// for TetGen's facet hole points. Returns false if the loop encloses no area.
 bool point_inside_loop(const std::vector<Point3>& loop, const Point3& normal, Point3& inside);
 
+/// Triangulates a closed polygon in space that need not be planar (CGAL's hole filling:
+/// triangles of least area, no new points); `tris` index into `loop`. False if it cannot.
+bool triangulate_polygon_3d(const std::vector<Point3>& loop, std::vector<std::array<std::size_t, 3>>& tris);
+
+/// Half the width of the slab, normal to `normal`, that holds the points: their distance from
+/// the mid-plane of that slab.
+double planarity_deviation(const std::vector<Point3>& pts, const Point3& normal);
+
 /// Newell's normal of a polygon (not normalised: its length is twice the area).
 Point3 newell_normal(const std::vector<Point3>& loop);
 

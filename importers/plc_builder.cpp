@@ -80,6 +80,7 @@ struct Plane {
 
 // The input polygons, welded, with what the merge needs to know of each.
 struct WorkPolygon {
+  std::uint32_t origin = 0; // the soup polygon it is (or is a piece of)
   std::vector<std::vector<PointId>> loops;
   Point3 normal; // unit, from the first loop; zero if it has no area
   bool mergeable = false;
@@ -138,10 +139,14 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   rep.points_welded = soup.points.size() - welded.size();
 
   // 2. Welded polygons; consecutive repeated corners removed and counted, collapses reported.
-  std::vector<WorkPolygon> work(soup.polygons.size());
-  for (std::size_t i = 0; i < soup.polygons.size(); ++i) {
+  // A surface mesh polygon that is not planar has no surface of its own: it is split into
+  // triangles (counted); a PLC file's facet claims planarity, so there it stays for the verdict.
+  std::vector<WorkPolygon> work;
+  work.reserve(soup.polygons.size());
+  for (std::uint32_t i = 0; i < soup.polygons.size(); ++i) {
     const SoupPolygon& sp = soup.polygons[i];
-    WorkPolygon& wp = work[i];
+    WorkPolygon wp;
+    wp.origin = i;
     for (const auto& loop : sp.loops) {
       std::vector<PointId> l;
       for (std::uint32_t v : loop) {
@@ -167,13 +172,37 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       }
       wp.loops.push_back(std::move(l));
     }
-    if (!wp.loops.empty() && wp.loops[0].size() >= 3) {
+    std::vector<WorkPolygon> pieces;
+    if (!soup.is_plc && wp.loops.size() == 1 && wp.loops[0].size() > 3) {
       std::vector<Point3> pts;
       for (PointId v : wp.loops[0]) pts.push_back(welded[v]);
-      const Point3 n = newell_normal(pts);
-      const double len = norm(n);
-      if (len > 0) wp.normal = scaled(n, 1 / len);
-      wp.mergeable = rep.merged_coplanar && wp.loops.size() == 1 && sp.hole_points.empty() && len > 0;
+      const double dev = planarity_deviation(pts, newell_normal(pts));
+      if (dev > rep.coplanar_tolerance_abs) {
+        std::vector<std::array<std::size_t, 3>> tris;
+        if (triangulate_polygon_3d(pts, tris)) {
+          ++rep.non_planar_polygons_split;
+          rep.max_split_deviation = std::max(rep.max_split_deviation, dev);
+          for (const auto& t : tris) {
+            WorkPolygon piece;
+            piece.origin = i;
+            piece.loops = {{wp.loops[0][t[0]], wp.loops[0][t[1]], wp.loops[0][t[2]]}};
+            pieces.push_back(std::move(piece));
+          }
+        }
+      }
+    }
+    if (pieces.empty()) pieces.push_back(std::move(wp));
+    for (auto& piece : pieces) {
+      if (!piece.loops.empty() && piece.loops[0].size() >= 3) {
+        std::vector<Point3> pts;
+        for (PointId v : piece.loops[0]) pts.push_back(welded[v]);
+        const Point3 n = newell_normal(pts);
+        const double len = norm(n);
+        if (len > 0) piece.normal = scaled(n, 1 / len);
+        piece.mergeable =
+            rep.merged_coplanar && piece.loops.size() == 1 && sp.hole_points.empty() && len > 0;
+      }
+      work.push_back(std::move(piece));
     }
   }
 
@@ -204,7 +233,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   std::vector<int> group_of(work.size(), -1);
   for (std::uint32_t seed = 0; seed < work.size(); ++seed) {
     if (group_of[seed] >= 0) continue;
-    const SoupPolygon& sp = soup.polygons[seed];
+    const SoupPolygon& sp = soup.polygons[work[seed].origin];
     Facet facet;
     facet.marker = sp.marker;
     facet.source = sp.source;
@@ -224,8 +253,9 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
           const std::uint32_t other = inc[0] == members[m] ? inc[1] : inc[0];
           if (other == static_cast<std::uint32_t>(-1) || group_of[other] >= 0) continue;
           const WorkPolygon& o = work[other];
-          if (!o.mergeable || soup.polygons[other].source != sp.source ||
-              soup.polygons[other].marker != sp.marker || dot(o.normal, plane.n) <= 0)
+          const SoupPolygon& osp = soup.polygons[o.origin];
+          if (!o.mergeable || osp.source != sp.source || osp.marker != sp.marker ||
+              dot(o.normal, plane.n) <= 0)
             continue;
           bool coplanar = true;
           for (PointId v : o.loops[0])
@@ -240,7 +270,9 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       }
     }
     std::sort(members.begin(), members.end());
-    facet.input_polygons = members;
+    for (auto m : members) facet.input_polygons.push_back(work[m].origin);
+    facet.input_polygons.erase(std::unique(facet.input_polygons.begin(), facet.input_polygons.end()),
+                               facet.input_polygons.end());
     if (members.size() == 1) {
       facet.polygons = work[seed].loops;
       facet.holes = sp.hole_points;

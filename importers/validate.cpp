@@ -166,24 +166,25 @@ ValidationSummary validate_plc(const Plc& plc, const std::vector<FacetTriangulat
   ValidationSummary sum;
   Reporter rep(issues, options.max_reported_per_check);
 
-  // Planarity: every corner within the tolerance of the facet's plane through their mean.
+  // Planarity: every corner within the tolerance of the facet's plane, the mid-plane of the
+  // slab normal to the facet's normal that holds its corners.
   for (std::size_t f = 0; f < plc.facets.size(); ++f) {
     const Facet& facet = plc.facets[f];
     const Point3& n = facet.normal;
-    double d = 0;
-    std::size_t count = 0;
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
     for (const auto& l : facet.polygons)
       for (PointId v : l) {
-        d += n.x * plc.points[v].x + n.y * plc.points[v].y + n.z * plc.points[v].z;
-        ++count;
+        const double d = n.x * plc.points[v].x + n.y * plc.points[v].y + n.z * plc.points[v].z;
+        lo = std::min(lo, d);
+        hi = std::max(hi, d);
       }
-    d /= static_cast<double>(count);
+    const double mid = (lo + hi) / 2;
     double worst = 0;
     PointId worst_v = facet.polygons[0][0];
     for (const auto& l : facet.polygons)
       for (PointId v : l) {
         const double dev =
-            std::fabs(n.x * plc.points[v].x + n.y * plc.points[v].y + n.z * plc.points[v].z - d);
+            std::fabs(n.x * plc.points[v].x + n.y * plc.points[v].y + n.z * plc.points[v].z - mid);
         if (dev > worst) {
           worst = dev;
           worst_v = v;
@@ -249,18 +250,36 @@ ValidationSummary validate_plc(const Plc& plc, const std::vector<FacetTriangulat
     for (int i = 1; i < n; ++i) b += cg(plc.points[f.v[i]]).bbox();
     boxes.emplace_back(b, &f);
   }
+  // One problem per pair of elements (facets, segments, points), however many of their
+  // triangles meet: the count and one place are enough to find it.
+  struct Hit {
+    const Feature* a;
+    const Feature* b;
+    std::size_t pairs = 0;
+  };
+  std::map<std::array<std::int64_t, 4>, Hit> hits;
   auto callback = [&](const Box& ba, const Box& bb) {
-    const Feature& a = *ba.handle();
-    const Feature& b = *bb.handle();
-    if (a.kind == Feature::triangle && b.kind == Feature::triangle && a.owner == b.owner) return;
-    if (!features_intersect(plc, a, b)) return;
-    rep.add("intersection",
-            fmt::format("{} and {} intersect other than in their shared boundary, near {}",
-                        describe_feature(plc, a), describe_feature(plc, b),
-                        format_point(centroid(plc, a))),
-            centroid(plc, a));
+    const Feature* a = ba.handle();
+    const Feature* b = bb.handle();
+    if (a->kind == Feature::triangle && b->kind == Feature::triangle && a->owner == b->owner) return;
+    if (!features_intersect(plc, *a, *b)) return;
+    std::array<std::int64_t, 4> key{a->kind, a->owner, b->kind, b->owner};
+    if (std::make_pair(key[0], key[1]) > std::make_pair(key[2], key[3])) {
+      std::swap(a, b);
+      key = {a->kind, a->owner, b->kind, b->owner};
+    }
+    Hit& h = hits.try_emplace(key, Hit{a, b, 0}).first->second;
+    ++h.pairs;
   };
   CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), callback);
+  for (const auto& [key, h] : hits) {
+    const Point3 where = centroid(plc, *h.a);
+    rep.add("intersection",
+            fmt::format("{} and {} intersect other than in their shared boundary, near {}{}",
+                        describe_feature(plc, *h.a), describe_feature(plc, *h.b), format_point(where),
+                        h.pairs > 1 ? fmt::format(" ({} pairs of their triangles meet)", h.pairs) : ""),
+            where);
+  }
 
   // A closed volume: every boundary edge of a facet is shared with another facet (or the same
   // facet's other side, for a segment inside it).

@@ -21,7 +21,7 @@ collarmesh_unit_test(test_import_surface_mesh collarmesh_read_surface)
 collarmesh_unit_test(test_import_cad collarmesh_read_cad)
 target_include_directories(test_import_cad SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
 target_link_libraries(test_import_cad PRIVATE TKernel TKMath TKG3d TKBRep TKGeomBase TKTopAlgo
-                                              TKPrim TKBO TKXSBase TKSTEP)
+                                              TKPrim TKBO TKXSBase TKSTEP TKIGES)
 collarmesh_unit_test(test_plc_builder collarmesh_importers)
 collarmesh_unit_test(test_validate collarmesh_importers)
 collarmesh_unit_test(test_angles collarmesh_importers)
@@ -38,3 +38,8 @@ add_test(NAME e2e_corpus_inspect
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/corpus_inspect.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_CORPUS} ${CMAKE_CURRENT_BINARY_DIR}/e2e_corpus)
 set_tests_properties(e2e_corpus_inspect PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE 77)
+
+# CAD parts at the PLC level; OpenCASCADE is asked directly which faces are planar.
+collarmesh_unit_test(test_import_cad_plc collarmesh_importers TKernel TKMath TKBRep TKG3d TKGeomBase
+                     TKGeomAlgo TKTopAlgo TKXSBase TKSTEP)
+target_include_directories(test_import_cad_plc SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})

@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# End-to-end: `collarmesh inspect` on inputs made here; each documented exit code, the JSON keys,
+# and the --write-plc round trip.
+set -u
+cm=$1; data=$2; work=$3
+mkdir -p "$work"; cd "$work" || exit 1
+fail=0
+expect() { # expect CODE DESCRIPTION -- command...
+  local want=$1 what=$2; shift 3
+  "$@" >out.txt 2>err.txt; local got=$?
+  if [ "$got" != "$want" ]; then
+    echo "FAIL: $what: exit $got, expected $want"; cat err.txt; fail=1
+  else
+    echo "ok: $what (exit $got)"
+  fi
+}
+json_get() { /usr/bin/python3 -c "import json,sys; d=json.load(open('$1')); print(eval('d'+sys.argv[1]))" "$2"; }  # json_get FILE "['key']..."
+
+cat > cube.off <<'END'
+OFF
+8 6 0
+0 0 0
+1 0 0
+1 1 0
+0 1 0
+0 0 1
+1 0 1
+1 1 1
+0 1 1
+4 0 3 2 1
+4 4 5 6 7
+4 0 1 5 4
+4 1 2 6 5
+4 2 3 7 6
+4 3 0 4 7
+END
+head -n 15 cube.off | sed '2s/.*/8 5 0/' > open.off
+sed '11s/.*/4 0 3 2 99/' cube.off > badindex.off
+printf 'wedge\n' > unknown.xyz
+# Two unit cubes sharing the face x = 1, as one non-manifold OFF: 11 quads, the shared one once;
+# its four edges each bound three faces.
+cat > twocubes.off <<'END'
+OFF
+12 11 0
+0 0 0
+1 0 0
+1 1 0
+0 1 0
+0 0 1
+1 0 1
+1 1 1
+0 1 1
+2 0 0
+2 1 0
+2 1 1
+2 0 1
+4 0 3 2 1
+4 4 5 6 7
+4 0 1 5 4
+4 2 3 7 6
+4 3 0 4 7
+4 1 2 6 5
+4 1 8 9 2
+4 5 6 10 11
+4 1 5 11 8
+4 2 9 10 6
+4 8 11 10 9
+END
+cat > wedge.smesh <<'SMESH'
+6 3 0 0
+0 0 0 0
+1 0 1 0
+2 1 0 0
+3 1 1 0
+4 1 0 0.5
+5 1 1 0.5
+5 1
+4 0 2 3 1 1
+4 0 4 5 1 2
+3 0 2 4 3
+3 1 3 5 4
+4 2 3 5 4 5
+SMESH
+sed '5s/.*/3 1 1 nan/' wedge.smesh > nan.smesh
+
+expect 0 "--help" -- "$cm" --help
+grep -q "Exit codes" out.txt || { echo "FAIL: --help does not list the exit codes"; fail=1; }
+expect 2 "no subcommand" -- "$cm"
+expect 0 "valid cube" -- "$cm" inspect cube.off
+expect 0 "valid cube, json" -- "$cm" inspect --json cube.off
+cp out.txt cube.json
+[ "$(json_get cube.json "['counts']['facets']")" = 6 ] || { echo "FAIL: cube facets"; fail=1; }
+[ "$(json_get cube.json "['angles']['facet_facet']['min_deg']")" = 90.0 ] || { echo "FAIL: cube facet_facet.min_deg"; fail=1; }
+[ "$(json_get cube.json "['volume']['enclosed'] and abs(d['volume']['enclosed'] - 1) < 1e-12")" = True ] || { echo "FAIL: cube volume"; fail=1; }
+expect 0 "two cubes sharing a face" -- "$cm" inspect --json twocubes.off
+cp out.txt twocubes.json
+[ "$(json_get twocubes.json "['counts']['facets']")" = 11 ] || { echo "FAIL: two cubes: facets != 11"; fail=1; }
+[ "$(json_get twocubes.json "['counts']['segments']")" = 20 ] || { echo "FAIL: two cubes: segments != 20"; fail=1; }
+expect 3 "missing file" -- "$cm" inspect does-not-exist.off
+expect 3 "unknown extension" -- "$cm" inspect unknown.xyz
+expect 4 "out-of-range index" -- "$cm" inspect badindex.off
+expect 4 "NaN coordinate" -- "$cm" inspect nan.smesh
+grep -q "nan.smesh:5:" err.txt || { echo "FAIL: NaN error does not say file:line"; cat err.txt; fail=1; }
+expect 4 "NaN coordinate, json" -- "$cm" inspect --json nan.smesh
+[ "$(json_get out.txt "['error']['kind']")" = malformed ] || { echo "FAIL: json error kind"; fail=1; }
+expect 5 "open surface" -- "$cm" inspect open.off
+grep -q "open surface" err.txt || { echo "FAIL: open surface not named"; cat err.txt; fail=1; }
+expect 0 "open surface allowed" -- "$cm" inspect --allow-open open.off
+
+# --write-plc round trip: the same counts and angles read back.
+expect 0 "write plc" -- "$cm" inspect --json --write-plc wedge-out.poly wedge.smesh
+cp out.txt a.json
+expect 0 "read written plc" -- "$cm" inspect --json wedge-out.poly
+cp out.txt b.json
+for key in "['counts']['points']" "['counts']['segments']" "['counts']['facets']" \
+           "['angles']['facet_facet']['min_deg']" "['angles']['segment_segment']['min_deg']" \
+           "['angles']['segment_facet']['min_deg']"; do
+  [ "$(json_get a.json "$key")" = "$(json_get b.json "$key")" ] || { echo "FAIL: round trip $key"; fail=1; }
+done
+exit $fail

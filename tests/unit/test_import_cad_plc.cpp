@@ -1,0 +1,85 @@
+// Tests of the import stage on CAD parts, at the PLC level: one facet per planar B-rep face,
+// every B-rep edge kept as segments, and the enclosed volume equal to OpenCASCADE's. Which faces
+// are planar is asked of OpenCASCADE here, independently of the reader.
+#include "plc_support.hpp"
+#include "readers.hpp"
+#include "test_support.hpp"
+
+#include <BRepAdaptor_Surface.hxx>
+#include <BRep_Tool.hxx>
+#include <STEPControl_Reader.hxx>
+#include <TopExp.hxx>
+#include <TopTools_IndexedMapOfShape.hxx>
+#include <TopoDS.hxx>
+
+#include <map>
+#include <set>
+
+using namespace collarmesh;
+using namespace collarmesh::test;
+
+namespace {
+
+struct BrepFacts {
+  std::set<std::int64_t> planar_faces;
+  std::set<std::int64_t> edges; ///< not degenerated
+};
+
+BrepFacts brep_facts(const std::string& path) {
+  BrepFacts facts;
+  STEPControl_Reader reader;
+  EXPECT_EQ(reader.ReadFile(path.c_str()), IFSelect_RetDone);
+  reader.TransferRoots();
+  const TopoDS_Shape shape = reader.OneShape();
+  TopTools_IndexedMapOfShape faces, edges;
+  TopExp::MapShapes(shape, TopAbs_FACE, faces);
+  TopExp::MapShapes(shape, TopAbs_EDGE, edges);
+  for (int i = 1; i <= faces.Extent(); ++i)
+    if (BRepAdaptor_Surface(TopoDS::Face(faces(i))).GetType() == GeomAbs_Plane) facts.planar_faces.insert(i);
+  for (int i = 1; i <= edges.Extent(); ++i)
+    if (!BRep_Tool::Degenerated(TopoDS::Edge(edges(i)))) facts.edges.insert(i);
+  return facts;
+}
+
+} // namespace
+
+class CadPart : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(CadPart, PlanarFacesEdgesAndVolume) {
+  const std::string rel = std::string("step/") + GetParam();
+  COLLARMESH_CORPUS_OR_SKIP(path, rel);
+  const auto soup = importers::read_cad(path, {});
+  const auto a = analyze(soup);
+  ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  const BrepFacts facts = brep_facts(path);
+
+  // One facet per planar B-rep face.
+  std::map<std::int64_t, int> facets_of_face;
+  for (const auto& f : a.plc().facets) {
+    ASSERT_GE(f.source, 0);
+    const Source& s = a.plc().sources[f.source];
+    ASSERT_EQ(s.kind, SourceKind::brep_face);
+    ++facets_of_face[s.id];
+  }
+  ASSERT_FALSE(facts.planar_faces.empty());
+  for (std::int64_t face : facts.planar_faces) EXPECT_EQ(facets_of_face[face], 1) << "planar face " << face;
+
+  // Every B-rep edge maps to segments.
+  std::set<std::int64_t> edges_in_plc;
+  for (const auto& s : a.plc().segments)
+    if (s.curve >= 0) {
+      ASSERT_EQ(a.plc().sources[s.curve].kind, SourceKind::brep_edge);
+      edges_in_plc.insert(a.plc().sources[s.curve].id);
+    }
+  EXPECT_EQ(edges_in_plc, facts.edges);
+
+  // The PLC's enclosed volume against OpenCASCADE's GProp volume of the solid.
+  ASSERT_GT(soup.reference_volume, 0);
+  const double v = importers::enclosed_volume(a.plc(), a.tri);
+  EXPECT_NEAR(v / soup.reference_volume, 1.0, 0.01);
+}
+
+INSTANTIATE_TEST_SUITE_P(Corpus, CadPart,
+                         ::testing::Values("bug3883_xr2-ct-214_bolt.stp", "bug3883_xr2-ct-214_nut.stp",
+                                           "bug3883_xr2-ct-214_rod.stp", "bug3883_xr2-ct-214_l-bracket.stp",
+                                           "bug3883_xr2-ct-214_plate.stp"));
