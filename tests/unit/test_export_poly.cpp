@@ -28,8 +28,7 @@ void expect_same(const Analyzed& a, const Analyzed& b) {
 }
 
 Analyzed round_trip(const Analyzed& a, const std::string& name) {
-  const std::string path = std::string(COLLARMESH_BINARY_DIR) + "/scratch/" + name + ".poly";
-  write_file(name + ".poly", "");
+  const std::string path = scratch_dir() + "/" + name + ".poly";
   exporters::write_poly(a.plc(), path, name);
   return analyze(importers::read_tetgen(path));
 }
@@ -50,8 +49,7 @@ TEST(ExportPoly, FacetWithHoleRoundTrip) {
   o.allow_open = true;
   const auto a = analyze(soup, o);
   ASSERT_EQ(a.plc().facets[0].holes.size(), 1u);
-  const std::string path = std::string(COLLARMESH_BINARY_DIR) + "/scratch/annulus.poly";
-  write_file("annulus.poly", "");
+  const std::string path = scratch_dir() + "/annulus.poly";
   exporters::write_poly(a.plc(), path);
   const auto b = analyze(importers::read_tetgen(path), o);
   expect_same(a, b);

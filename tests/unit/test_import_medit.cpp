@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -26,19 +28,7 @@ using collarmesh::importers::read_medit;
 
 namespace {
 
-std::string test_dir() {
-  fs::path dir = fs::path(COLLARMESH_BINARY_DIR) / "medit_inputs";
-  fs::create_directories(dir);
-  return dir.string();
-}
-
-std::string write_file(const std::string& name, const std::string& bytes) {
-  std::string path = test_dir() + "/" + name;
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  EXPECT_TRUE(out.good()) << path;
-  return path;
-}
+using collarmesh::test::write_file;
 
 // A unit cube: its bottom and top as triangles (refs 1, 2), its sides as quadrilaterals (refs 3,
 // 4), two edges (ref 7), and the sections a mesher writes besides. Line numbers in comments.
@@ -210,9 +200,9 @@ TEST(Medit, QuadrilateralsOnly) {
 // --- broken files ----------------------------------------------------------------------------
 
 TEST(MeditErrors, MissingFileIsUnreadable) {
-  expect_error(test_dir() + "/no_such_file.mesh", ErrorKind::unreadable, "cannot open", 0);
-  fs::create_directories(test_dir() + "/a_directory.mesh");
-  expect_error(test_dir() + "/a_directory.mesh", ErrorKind::unreadable, "directory", 0);
+  expect_error(collarmesh::test::scratch_dir() + "/no_such_file.mesh", ErrorKind::unreadable, "cannot open", 0);
+  fs::create_directories(collarmesh::test::scratch_dir() + "/a_directory.mesh");
+  expect_error(collarmesh::test::scratch_dir() + "/a_directory.mesh", ErrorKind::unreadable, "directory", 0);
 }
 
 TEST(MeditErrors, EmptyFile) {

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -33,19 +35,7 @@ using collarmesh::importers::read_surface_mesh;
 
 namespace {
 
-std::string test_dir() {
-  fs::path dir = fs::path(COLLARMESH_BINARY_DIR) / "surface_mesh_inputs";
-  fs::create_directories(dir);
-  return dir.string();
-}
-
-std::string write_file(const std::string& name, const std::string& bytes) {
-  std::string path = test_dir() + "/" + name;
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  EXPECT_TRUE(out.good()) << path;
-  return path;
-}
+using collarmesh::test::write_file;
 
 /// Little-endian bytes of binary formats.
 void put_u32(std::string& s, std::uint32_t v) {
@@ -531,13 +521,13 @@ TEST(SurfaceMeshAll, UpperCaseExtensions) {
 // --- broken inputs ---------------------------------------------------------------------------
 
 TEST(SurfaceMeshErrors, MissingFileIsUnreadable) {
-  expect_error(test_dir() + "/no_such_file.off", ErrorKind::unreadable, "no such file", 0);
-  expect_error(test_dir() + "/no_such_file.stl", ErrorKind::unreadable, "no such file", 0);
+  expect_error(collarmesh::test::scratch_dir() + "/no_such_file.off", ErrorKind::unreadable, "no such file", 0);
+  expect_error(collarmesh::test::scratch_dir() + "/no_such_file.stl", ErrorKind::unreadable, "no such file", 0);
 }
 
 TEST(SurfaceMeshErrors, DirectoryAndUnknownExtensionAreUnreadable) {
-  fs::create_directories(test_dir() + "/a_directory.off");
-  expect_error(test_dir() + "/a_directory.off", ErrorKind::unreadable, "directory", 0);
+  fs::create_directories(collarmesh::test::scratch_dir() + "/a_directory.off");
+  expect_error(collarmesh::test::scratch_dir() + "/a_directory.off", ErrorKind::unreadable, "directory", 0);
   expect_error(write_file("cube.xyz", off_cube()), ErrorKind::unreadable, "not a surface mesh", 0);
 }
 

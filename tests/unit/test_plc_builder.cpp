@@ -152,3 +152,15 @@ TEST(PlcBuilder, CollapsedPolygonIsAnIssueNotDropped) {
   const auto a = analyze(soup);
   EXPECT_TRUE(a.has_issue("degenerate"));
 }
+
+TEST(PlcBuilder, NonPlanarSurfacePolygonIsSplitIntoTriangles) {
+  std::vector<Point3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0.01}, {0, 1, 0}, {0.5, 0.5, -1}};
+  const auto a = analyze(soup_of(p, {{0, 1, 2, 3}, {0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}}));
+  EXPECT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  EXPECT_EQ(a.built.report.non_planar_polygons_split, 1u);
+  // The quad's Newell normal tilts toward the raised corner; its slab is under 0.005 thick.
+  EXPECT_GT(a.built.report.max_split_deviation, 1e-3);
+  EXPECT_LT(a.built.report.max_split_deviation, 0.005);
+  EXPECT_EQ(a.plc().facets.size(), 6u);
+  for (const auto& f : a.plc().facets) EXPECT_EQ(f.input_polygons.size(), 1u);
+}

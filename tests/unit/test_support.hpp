@@ -3,18 +3,30 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <sys/stat.h>
 
 namespace collarmesh::test {
 
-/// Writes `content` to a file named `name` in the tests' scratch directory; returns its path.
-inline std::string write_file(const std::string& name, const std::string& content) {
-  const std::string dir = std::string(COLLARMESH_BINARY_DIR) + "/scratch";
-  ::mkdir(dir.c_str(), 0755);
-  const std::string path = dir + "/" + name;
-  std::ofstream(path, std::ios::binary) << content;
+/// A scratch directory of the running test alone (CTest runs test cases in parallel).
+inline std::string scratch_dir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "global";
+  for (char& c : name)
+    if (c == '/') c = '_';
+  const std::filesystem::path dir = std::filesystem::path(COLLARMESH_BINARY_DIR) / "scratch" / name;
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+/// Writes `bytes` to a file named `name` in the test's scratch directory; returns its path.
+inline std::string write_file(const std::string& name, const std::string& bytes) {
+  const std::string path = scratch_dir() + "/" + name;
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  EXPECT_TRUE(out.good()) << path;
   return path;
 }
 

@@ -50,7 +50,8 @@ TEST(Validate, TouchingCubesWithoutSharedCornersIntersect) {
 
 TEST(Validate, NonPlanarFacetIsNamed) {
   std::vector<Point3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0.01}, {0, 1, 0}, {0.5, 0.5, -1}};
-  auto soup = soup_of(p, {{0, 1, 2, 3}, {0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}});
+  // A PLC file claims its facets planar (a surface mesh's non-planar polygon is split instead).
+  auto soup = soup_of(p, {{0, 1, 2, 3}, {0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}}, true);
   const auto a = analyze(soup);
   ASSERT_TRUE(a.has_issue("non_planar"));
   EXPECT_NE(first_message(a, "non_planar").find("facet 0"), std::string::npos);
