@@ -41,22 +41,28 @@ int main(int argc, char** argv) {
   inspect->add_flag("--json", json, "Print the report as one JSON object");
   inspect->add_option("--write-plc", io.write_plc, "Write the PLC as a TetGen .poly file");
   inspect->add_option("--deflection", io.read.deflection,
-                      "CAD: absolute chord deflection of curved faces and edges (default: relative)");
+                      "CAD: absolute chord deflection of curved faces and edges (default: relative)")
+      ->check(CLI::NonNegativeNumber);
   inspect->add_option("--relative-deflection", io.read.relative_deflection,
                       "CAD: chord deflection as a fraction of the bounding box diagonal")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(1e-7, 0.5));
   inspect->add_option("--angular-deflection", io.read.angular_deflection,
                       "CAD: angular deflection of the tessellation, radians")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1.5));
   inspect->add_option("--cad-timeout", io.read.cad_timeout_seconds,
                       "CAD: seconds after which the OpenCASCADE reader is stopped")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   inspect->add_option("--weld-tolerance", io.build.weld_tolerance,
                       "Points closer than this fraction of the diagonal are one point")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e-3));
   inspect->add_option("--coplanar-tolerance", io.build.coplanar_tolerance,
                       "Planarity tolerance of facets and of the coplanar merge, fraction of the diagonal")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e-3));
   inspect->add_flag("--merge-coplanar", merge,
                     "Merge adjacent coplanar polygons of one source into facets (default for "
                     "surface meshes and CAD)");
