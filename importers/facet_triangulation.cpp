@@ -232,8 +232,11 @@ Point3 sub(const Point3& a, const Point3& b) { return {a.x - b.x, a.y - b.y, a.z
 
 double enclosed_volume(const Plc& plc, const std::vector<FacetTriangulation>& tri) {
   double v = 0;
-  for (const auto& ft : tri) {
-    for (const auto& t : ft.triangles) {
+  for (std::size_t f = 0; f < tri.size(); ++f) {
+    // A face between two solids bounds the union on neither side.
+    const std::int32_t src = plc.facets[f].source;
+    if (src >= 0 && plc.sources[src].solids.size() >= 2) continue;
+    for (const auto& t : tri[f].triangles) {
       const Point3& a = plc.points[t[0]];
       const Point3& b = plc.points[t[1]];
       const Point3& c = plc.points[t[2]];

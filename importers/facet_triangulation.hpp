@@ -40,7 +40,8 @@ double planarity_deviation(const std::vector<Point3>& pts, const Point3& normal)
 Point3 newell_normal(const std::vector<Point3>& loop);
 
 /// Sum over facets of (1/3) c.A, the divergence theorem with each facet oriented by its normal:
-/// the enclosed volume when facets are oriented outward (surface meshes, CAD).
+/// the enclosed volume when facets are oriented outward (surface meshes, CAD). Facets of a
+/// B-rep face between two solids are left out: the result is the volume of the union.
 double enclosed_volume(const Plc& plc, const std::vector<FacetTriangulation>& tri);
 /// Total area of the facets.
 double total_area(const Plc& plc, const std::vector<FacetTriangulation>& tri);

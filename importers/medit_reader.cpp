@@ -271,7 +271,7 @@ private:
     auto it = source_of_ref_.find(ref);
     if (it != source_of_ref_.end()) return it->second;
     auto index = static_cast<std::int32_t>(soup_.sources.size());
-    soup_.sources.push_back(Source{SourceKind::medit_ref, static_cast<std::int64_t>(ref), {}});
+    soup_.sources.push_back(Source{SourceKind::medit_ref, static_cast<std::int64_t>(ref), {}, {}});
     source_of_ref_.emplace(ref, index);
     return index;
   }

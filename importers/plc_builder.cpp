@@ -86,6 +86,30 @@ struct WorkPolygon {
   bool mergeable = false;
 };
 
+// Splits each closed loop where it visits a corner a second time: the stretch between the two
+// visits is a closed loop of its own.
+std::vector<std::vector<PointId>> split_at_repeated_corners(const std::vector<std::vector<PointId>>& loops) {
+  std::vector<std::vector<PointId>> out;
+  for (const auto& loop : loops) {
+    std::vector<PointId> path;
+    std::unordered_map<PointId, std::size_t> at;
+    for (PointId v : loop) {
+      auto it = at.find(v);
+      if (it == at.end()) {
+        at.emplace(v, path.size());
+        path.push_back(v);
+        continue;
+      }
+      const std::size_t from = it->second;
+      if (path.size() - from >= 3) out.emplace_back(path.begin() + static_cast<std::ptrdiff_t>(from), path.end());
+      for (std::size_t k = from + 1; k < path.size(); ++k) at.erase(path[k]);
+      path.resize(from + 1);
+    }
+    if (path.size() >= 3) out.push_back(std::move(path));
+  }
+  return out;
+}
+
 } // namespace
 
 std::string format_point(const Point3& p) { return fmt::format("({:.9g}, {:.9g}, {:.9g})", p.x, p.y, p.z); }
@@ -97,7 +121,7 @@ std::string describe_facet(const Plc& plc, std::size_t f) {
   if (facet.source >= 0 && facet.source < static_cast<std::int32_t>(plc.sources.size())) {
     const Source& src = plc.sources[facet.source];
     parts.push_back(src.name.empty() ? fmt::format("{} {}", to_string(src.kind), src.id)
-                                     : fmt::format("{} '{}'", to_string(src.kind), src.name));
+                                     : fmt::format("{} {} '{}'", to_string(src.kind), src.id, src.name));
   }
   if (facet.marker != 0) parts.push_back(fmt::format("marker {}", facet.marker));
   if (facet.line > 0) parts.push_back(fmt::format("line {}", facet.line));
@@ -333,6 +357,10 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         }
         loops.push_back(std::move(loop));
       }
+      // A traced loop that passes a corner twice (a hole touching the outer boundary, or the
+      // region touching itself) is split there into simple loops, so that each hole is a loop
+      // of its own and gets its hole point.
+      loops = split_at_repeated_corners(loops);
       // The outer loop has the largest positive area about the normal; the others are holes.
       std::vector<double> area(loops.size());
       for (std::size_t i = 0; i < loops.size(); ++i) {

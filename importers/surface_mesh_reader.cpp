@@ -1113,7 +1113,7 @@ SurfaceSoup read_stl(const std::string& path, std::string& data) {
         ++d;
         continue;
       }
-      soup.sources.push_back(Source{SourceKind::mesh_face, static_cast<std::int64_t>(t), {}});
+      soup.sources.push_back(Source{SourceKind::mesh_face, static_cast<std::int64_t>(t), {}, {}});
       soup.polygons[f].source = static_cast<std::int32_t>(f);
       ++f;
     }
@@ -1249,7 +1249,7 @@ SurfaceSoup read_obj(const std::string& path, std::string& data) {
                                    scan.face_lines.size(), im.n_faces_read()));
   fill_soup(path, im, scan.face_lines, soup);
   for (const auto& name : scan.groups)
-    soup.sources.push_back(Source{SourceKind::obj_group, static_cast<std::int64_t>(soup.sources.size()), name});
+    soup.sources.push_back(Source{SourceKind::obj_group, static_cast<std::int64_t>(soup.sources.size()), name, {}});
   for (std::size_t f = 0; f < soup.polygons.size(); ++f) soup.polygons[f].source = scan.face_group[f];
   if (scan.repeating > 0)
     soup.notes.push_back(fmt::format("{} face(s) list a vertex twice (the first at line {}): OpenMesh's "

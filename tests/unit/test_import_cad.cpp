@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <BRepAlgoAPI_Cut.hxx>
+#include <BRepBuilderAPI_MakeFace.hxx>
 #include <BRepClass3d.hxx>
 #include <BRepPrimAPI_MakeBox.hxx>
 #include <BRepPrimAPI_MakeCylinder.hxx>
@@ -19,10 +20,15 @@
 #include <Message_Messenger.hxx>
 #include <Message_PrinterOStream.hxx>
 #include <STEPControl_Writer.hxx>
+#include <TopExp.hxx>
+#include <TopTools_IndexedMapOfShape.hxx>
 #include <TopoDS.hxx>
 #include <TopoDS_Compound.hxx>
 #include <TopoDS_Shape.hxx>
+#include <TopoDS_Shell.hxx>
+#include <TopoDS_Solid.hxx>
 #include <gp_Ax2.hxx>
+#include <gp_Pln.hxx>
 
 #include <algorithm>
 #include <array>
@@ -247,8 +253,9 @@ void expect_conformal(const SurfaceSoup& soup) {
   std::set<Side> seen;
   int inside = 0;
   for (const auto& poly : soup.polygons)
-    for (int k = 0; k < 3; ++k) {
-      std::uint32_t i = poly.loops[0][k], j = poly.loops[0][(k + 1) % 3];
+    for (const auto& loop : poly.loops)
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      std::uint32_t i = loop[k], j = loop[(k + 1) % loop.size()];
       if (!seen.insert({std::min(i, j), std::max(i, j)}).second) continue;
       const Point3 &a = soup.points[i], &b = soup.points[j];
       const Point3 d{b.x - a.x, b.y - a.y, b.z - a.z};
@@ -307,6 +314,10 @@ void check_box(const SurfaceSoup& soup, const std::string& format) {
   EXPECT_EQ(count_sources(soup, SourceKind::brep_face), 6);
   EXPECT_EQ(count_sources(soup, SourceKind::brep_edge), 12);
   EXPECT_EQ(count_sources(soup, SourceKind::brep_solid), 1);
+  for (const auto& src : soup.sources)
+    if (src.kind == SourceKind::brep_face) {
+      EXPECT_EQ(src.name, "plane"); // the surface type
+    }
   expect_triangles(soup);
   EXPECT_EQ(soup.polygons.size(), 12u);
   expect_closed_manifold(soup);
@@ -364,6 +375,10 @@ TEST(ImportCad, Cylinder) {
     check_curved(soup, 3, 1);
     EXPECT_NEAR(soup.reference_volume, pi * 25 * 12, 1e-6 * pi * 25 * 12);
     EXPECT_EQ(soup.curves.size(), 3u); // two circles and the seam
+    std::multiset<std::string> names;
+    for (const auto& src : soup.sources)
+      if (src.kind == SourceKind::brep_face) names.insert(src.name);
+    EXPECT_EQ(names, (std::multiset<std::string>{"cylinder", "plane", "plane"}));
   }
 }
 
@@ -436,6 +451,93 @@ TEST(ImportCad, TouchingSolidsAreFusedConformally) {
   // The outer surface (all but the contact face) encloses both boxes.
   auto contact = [](const Point3& c) { return std::fabs(c.x - 10) < 1e-9 && c.y > 5 && c.y < 10; };
   EXPECT_NEAR(soup_volume(soup, contact), 2000, 1e-9 * 2000);
+  // The contact face says so: it bounds both solids.
+  int shared = 0;
+  for (const auto& src : soup.sources)
+    if (src.kind == SourceKind::brep_face && src.solids.size() == 2) {
+      EXPECT_EQ(src.solids, (std::vector<std::int64_t>{1, 2}));
+      EXPECT_EQ(src.name, "plane");
+      ++shared;
+    }
+  EXPECT_EQ(shared, 1);
+}
+
+/// The polygons of one face (by marker).
+std::vector<const SoupPolygon*> polygons_of(const SurfaceSoup& soup, int face) {
+  std::vector<const SoupPolygon*> out;
+  for (const auto& poly : soup.polygons)
+    if (poly.marker == face) out.push_back(&poly);
+  return out;
+}
+
+TEST(ImportCad, SolidsTouchingOnACoplanarFaceShareIt) {
+  // A cylinder stands on a plate, its foot touching the plate's edge x = 40 at (40, 15, 10):
+  // the contact disc becomes one face of both solids, and the plate's top face a face whose
+  // hole touches its boundary there. Such a face is given as one polygon with its hole (from
+  // its triangles, the boundary would run into the hole and lose it).
+  TopoDS_Shape plate = BRepPrimAPI_MakeBox(gp_Pnt(0, 0, 0), 40, 30, 10).Shape();
+  TopoDS_Shape post =
+      BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(35, 15, 10), gp_Dir(0, 0, 1)), 5, 20).Shape();
+  for (const auto& path : {write_brep(compound_of({plate, post}), "post_on_plate"),
+                           write_step(compound_of({plate, post}), "post_on_plate")}) {
+    SCOPED_TRACE(path);
+    SurfaceSoup soup = read_cad(path, {});
+    EXPECT_EQ(count_sources(soup, SourceKind::brep_solid), 2);
+    ASSERT_EQ(soup.regions.size(), 2u);
+    EXPECT_TRUE(has_note(soup, "made their contacts conformal"));
+    expect_no_duplicate_points(soup);
+    expect_conformal(soup);
+    const double volume = 40.0 * 30 * 10 + pi * 25 * 20;
+    EXPECT_NEAR(soup.reference_volume, volume, 1e-6 * volume);
+    // One face is shared: the disc at z = 10. (That the plate's top keeps the disc as a hole
+    // touching its boundary is plc_builder's to show: test_plc_builder.)
+    int disc = 0;
+    for (const auto& src : soup.sources) {
+      if (src.kind != SourceKind::brep_face || src.solids.size() < 2) continue;
+      EXPECT_EQ(disc, 0);
+      disc = static_cast<int>(src.id);
+      EXPECT_EQ(src.solids, (std::vector<std::int64_t>{1, 2}));
+      EXPECT_EQ(src.name, "plane");
+    }
+    ASSERT_GT(disc, 0);
+    for (const auto* poly : polygons_of(soup, disc))
+      for (auto p : poly->loops[0])
+        EXPECT_NEAR(soup.points[p].z, 10, 1e-9);
+  }
+}
+
+TEST(ImportCad, SolidWithAMissingFaceIsRefused) {
+  // A box's shell without its top face, made a solid: topologically open.
+  TopTools_IndexedMapOfShape faces;
+  TopExp::MapShapes(box_shape(), TopAbs_FACE, faces);
+  BRep_Builder builder;
+  TopoDS_Shell shell;
+  builder.MakeShell(shell);
+  for (int f = 1; f <= faces.Extent(); ++f)
+    if (f != 6) builder.Add(shell, faces(f));
+  TopoDS_Solid solid;
+  builder.MakeSolid(solid);
+  builder.Add(solid, shell);
+  for (const auto& path : {write_brep(solid, "open_box"), write_step(solid, "open_box")}) {
+    SCOPED_TRACE(path);
+    expect_error(path, ErrorKind::invalid_plc, "is open: 4 free edges (B-rep edges ");
+    expect_error(path, ErrorKind::invalid_plc, "each used by a single face: faces ");
+    expect_error(path, ErrorKind::invalid_plc, "not closed");
+  }
+}
+
+TEST(ImportCad, FacesOutsideTheSolidsAreLeftOut) {
+  // A box and a sheet through it: the volume mesh is the box's.
+  TopoDS_Shape sheet =
+      BRepBuilderAPI_MakeFace(gp_Pln(gp_Pnt(0, 0, 10), gp_Dir(0, 0, 1)), -5, 20, -5, 30).Shape();
+  for (const auto& path : {write_brep(compound_of({box_shape(), sheet}), "box_and_sheet"),
+                           write_step(compound_of({box_shape(), sheet}), "box_and_sheet")}) {
+    SCOPED_TRACE(path);
+    SurfaceSoup soup = read_cad(path, {});
+    EXPECT_TRUE(has_note(soup, "no solid: a volume mesh is made of the 1 solid only; they are "
+                               "left out"));
+    check_box(soup, path.substr(path.size() - 4) == "brep" ? "brep" : "step");
+  }
 }
 
 TEST(ImportCad, DisjointSolidsAreNotFused) {
@@ -538,6 +640,9 @@ TEST(ImportCadCorpus, Assembly) {
   EXPECT_TRUE(has_note(soup, "made their contacts conformal"));
   expect_no_duplicate_points(soup);
   expect_conformal(soup);
+  int shared = 0;
+  for (const auto& src : soup.sources) shared += src.kind == SourceKind::brep_face && src.solids.size() == 2;
+  EXPECT_EQ(shared, 51);
 }
 
 TEST(ImportCadCorpus, CrashingFileIsUnreadable) {
@@ -554,17 +659,49 @@ TEST(ImportCadCorpus, FileWithoutShape) {
 
 TEST(ImportCadCorpus, OpenShellClaimingToBeASolid) {
   SKIP_WITHOUT_CORPUS();
-  // Either outcome is fine, as long as it is not a crash; say which it was.
+  // The box's six faces close, but the file writes its shell as an OPEN_SHELL, which a STEP
+  // solid may not have: the file says its solid's boundary is open.
   std::string path = (corpus_step() / "bug25169_box-openshell.stp").string();
   try {
-    SurfaceSoup soup = read_cad(path, {});
-    std::cout << "bug25169_box-openshell.stp reads: " << soup.polygons.size() << " triangles, "
-              << count_sources(soup, SourceKind::brep_face) << " faces, volume "
-              << soup.reference_volume << "\n";
-    expect_triangles(soup);
+    read_cad(path, {});
+    ADD_FAILURE() << "read without error";
   } catch (const InputError& e) {
-    std::cout << "bug25169_box-openshell.stp: " << e.what() << "\n";
+    EXPECT_EQ(e.kind(), ErrorKind::malformed) << e.what();
+    EXPECT_EQ(e.line(), 32) << e.what(); // #16 = OPEN_SHELL(...)
+    EXPECT_NE(e.message().find("#15 (solid 1) is bounded by #16, an OPEN_SHELL"),
+              std::string::npos)
+        << e.what();
   }
+}
+
+TEST(ImportCadCorpus, SolidAmongSurfaceModels) {
+  SKIP_WITHOUT_CORPUS();
+  // One solid and 37 open shells (surface models) crossing it: only the solid is meshed.
+  SurfaceSoup soup = read_cad((corpus_step() / "trj10_ap209-eb.stp").string(), {});
+  EXPECT_TRUE(has_note(soup, "37 faces in 37 shells bound no solid"));
+  EXPECT_EQ(count_sources(soup, SourceKind::brep_solid), 1);
+  EXPECT_EQ(soup.regions.size(), 1u);
+  expect_no_duplicate_points(soup);
+  expect_closed_manifold(soup);
+  EXPECT_NEAR(soup_volume(soup), soup.reference_volume, 0.01 * soup.reference_volume);
+}
+
+TEST(ImportCadCorpus, ThinBSplineFacesAreClosed) {
+  SKIP_WITHOUT_CORPUS();
+  // Four thin B-spline faces whose edges run within their tolerance of each other: BRepMesh
+  // leaves boundary nodes of them out, and the gaps are triangulated. The surface is closed
+  // then (face 14's gap strip crosses its neighbours; the validator reports that) and encloses
+  // OpenCASCADE's volume.
+  SurfaceSoup soup = read_cad((corpus_step() / "bug32596_abc_0_13.step").string(), {});
+  EXPECT_TRUE(has_note(soup, "BRepMesh left boundary nodes of 4 B-rep faces (4, 5, 14, 66)"));
+  EXPECT_TRUE(has_note(soup, "B-rep face 14 (bspline) is narrower than its edges' tolerance"));
+  EXPECT_FALSE(has_note(soup, "the surface has gaps there"));
+  auto sides = directed_sides(soup);
+  int unmatched = 0;
+  for (const auto& [side, faces] : sides)
+    unmatched += sides.find({side.second, side.first}) == sides.end();
+  EXPECT_EQ(unmatched, 0);
+  EXPECT_NEAR(soup_volume(soup), soup.reference_volume, 0.005 * soup.reference_volume);
 }
 
 } // namespace

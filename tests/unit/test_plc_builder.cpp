@@ -164,3 +164,18 @@ TEST(PlcBuilder, NonPlanarSurfacePolygonIsSplitIntoTriangles) {
   EXPECT_EQ(a.plc().facets.size(), 6u);
   for (const auto& f : a.plc().facets) EXPECT_EQ(f.input_polygons.size(), 1u);
 }
+
+TEST(PlcBuilder, HoleTouchingTheOuterBoundaryGetsItsHolePoint) {
+  // A 4x4 square with a triangular hole whose corner touches the outer boundary at (2, 0):
+  // traced from the triangles, outer boundary and hole are one loop through (2, 0) twice.
+  std::vector<Point3> p = {{0, 0, 0}, {2, 0, 0}, {4, 0, 0}, {4, 4, 0}, {0, 4, 0}, {3, 2, 0}, {1, 2, 0}};
+  auto soup = soup_of(p, {{0, 1, 6}, {1, 2, 5}, {2, 3, 5}, {3, 4, 6}, {3, 6, 5}, {4, 0, 6}});
+  importers::BuildOptions o;
+  o.allow_open = true;
+  const auto a = analyze(soup, o);
+  EXPECT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  ASSERT_EQ(a.plc().facets.size(), 1u);
+  EXPECT_EQ(a.plc().facets[0].polygons.size(), 2u);
+  EXPECT_EQ(a.plc().facets[0].holes.size(), 1u);
+  EXPECT_NEAR(importers::total_area(a.plc(), a.tri), 16 - 2, 1e-12); // the hole's area is 2
+}

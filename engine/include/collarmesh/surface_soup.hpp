@@ -30,7 +30,9 @@ const char* to_string(SourceKind k);
 struct Source {
   SourceKind kind = SourceKind::mesh_face;
   std::int64_t id = 0;
-  std::string name; ///< group name, CAD label; may be empty
+  std::string name; ///< group name; for a B-rep face its surface type ("plane", ...); may be empty
+  /// brep_face: the solids (their brep_solid ids) it bounds; two for a face between regions.
+  std::vector<std::int64_t> solids;
 };
 
 /// A planar polygon, possibly with holes, in TetGen's sense: `loops[0]` is the outer boundary;

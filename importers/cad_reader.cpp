@@ -1,0 +1,2005 @@
+// Import stage: STEP, IGES and BREP through OpenCASCADE.
+//
+// OpenCASCADE's readers can crash on bad files (the STEP reader segfaults on some), so all of
+// its work runs in a forked child process: the child reads the file, tessellates it with
+// BRepMesh and builds the soup, then sends it to the parent as CBOR through a pipe. The parent
+// only waits (with a timeout), and turns a crash, a timeout or an error of the child into an
+// InputError. A crash in OpenCASCADE thus never takes collarmesh down.
+//
+// The soup shares points by construction: one point per B-rep vertex, one polyline per edge
+// (its BRepMesh discretization), and each face's triangulation maps its boundary nodes onto
+// the polylines of its edges, so both faces at an edge use the same points.
+//
+// What is read: a file with solids gives its solids, and nothing else (faces bounding no solid
+// are left out, with a note); a file without any gives its faces. Each solid must be closed (no
+// free edge; in STEP, its shell no OPEN_SHELL), else the file is refused. Solids that touch are
+// fused so that they share their contact faces; a face's Source::name is its surface type
+// ("plane", "cylinder", "bspline", ...) and Source::solids the solids it bounds.
+#include "readers.hpp"
+
+#include "collarmesh/errors.hpp"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <BRepAdaptor_Surface.hxx>
+#include <BRepAlgoAPI_BuilderAlgo.hxx>
+#include <BRepBndLib.hxx>
+#include <BRepClass3d_SolidClassifier.hxx>
+#include <BRepGProp.hxx>
+#include <BRepMesh_IncrementalMesh.hxx>
+#include <BRepAdaptor_Curve.hxx>
+#include <BRepTools.hxx>
+#include <BRepTools_WireExplorer.hxx>
+#include <BRep_Builder.hxx>
+#include <BRep_Tool.hxx>
+#include <Bnd_Box.hxx>
+#include <GProp_GProps.hxx>
+#include <IGESControl_Reader.hxx>
+#include <IMeshData_Status.hxx>
+#include <Interface_Check.hxx>
+#include <Interface_CheckIterator.hxx>
+#include <Message.hxx>
+#include <Message_Gravity.hxx>
+#include <Message_Messenger.hxx>
+#include <Message_Printer.hxx>
+#include <Message_PrinterOStream.hxx>
+#include <Poly_Polygon3D.hxx>
+#include <Poly_PolygonOnTriangulation.hxx>
+#include <Poly_Triangulation.hxx>
+#include <Precision.hxx>
+#include <STEPControl_Reader.hxx>
+#include <Standard_Failure.hxx>
+#include <TCollection_AsciiString.hxx>
+#include <TCollection_HAsciiString.hxx>
+#include <TopExp.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopTools_IndexedDataMapOfShapeListOfShape.hxx>
+#include <TopTools_IndexedMapOfShape.hxx>
+#include <TopTools_ListOfShape.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Compound.hxx>
+#include <TopoDS_Edge.hxx>
+#include <TopoDS_Face.hxx>
+#include <TopoDS_Shape.hxx>
+#include <TopoDS_Iterator.hxx>
+#include <TopoDS_Vertex.hxx>
+#include <TopoDS_Wire.hxx>
+#include <gp_Pln.hxx>
+#include <Interface_EntityIterator.hxx>
+#include <Interface_Graph.hxx>
+#include <Interface_InterfaceModel.hxx>
+#include <XSControl_TransferReader.hxx>
+#include <Transfer_Binder.hxx>
+#include <Transfer_TransientProcess.hxx>
+#include <TransferBRep.hxx>
+#include <XSControl_Reader.hxx>
+#include <XSControl_WorkSession.hxx>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace collarmesh::importers {
+
+namespace {
+
+using nlohmann::json;
+
+enum class CadFormat { step, iges, brep };
+
+const char* format_name(CadFormat f) {
+  switch (f) {
+  case CadFormat::step:
+    return "step";
+  case CadFormat::iges:
+    return "iges";
+  case CadFormat::brep:
+    return "brep";
+  }
+  return "";
+}
+
+bool cad_format_of(const std::string& path, CadFormat& format) {
+  auto dot = path.find_last_of('.');
+  auto slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return false;
+  std::string ext = path.substr(dot + 1);
+  for (char& c : ext)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == "step" || ext == "stp")
+    format = CadFormat::step;
+  else if (ext == "iges" || ext == "igs")
+    format = CadFormat::iges;
+  else if (ext == "brep" || ext == "brp")
+    format = CadFormat::brep;
+  else
+    return false;
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The child: everything that touches OpenCASCADE.
+// ---------------------------------------------------------------------------------------------
+
+/// An error found in the child, to be rethrown by the parent as InputError(kind, path, 0, what).
+struct ChildError {
+  ErrorKind kind;
+  std::string message;
+  long line = 0;
+};
+
+[[noreturn]] void fail(ErrorKind kind, std::string message, long line = 0) {
+  throw ChildError{kind, std::move(message), line};
+}
+
+/// Keeps the first failure messages OpenCASCADE sends to its messenger (the STEP parser says
+/// there which line it could not parse), so that errors can quote them.
+class FailureMessages : public Message_Printer {
+public:
+  const std::vector<std::string>& messages() const { return messages_; }
+
+  /// The line a message names ("... Line 12: ..."), 0 if none.
+  long first_line() const {
+    for (const auto& m : messages_) {
+      auto at = m.find("Line ");
+      if (at != std::string::npos && at + 5 < m.size() &&
+          std::isdigit(static_cast<unsigned char>(m[at + 5])))
+        return std::strtol(m.c_str() + at + 5, nullptr, 10);
+    }
+    return 0;
+  }
+
+protected:
+  void send(const TCollection_AsciiString& text, const Message_Gravity gravity) const override {
+    if (gravity < Message_Fail || messages_.size() >= 3) return;
+    std::string m = text.ToCString();
+    // "**** ERR StepFile : Undefined Parsing: Line 2: ...    ****" -> "Undefined Parsing: ..."
+    auto first = m.find_first_not_of("* \t\n");
+    auto last = m.find_last_not_of("* \t\n");
+    if (first == std::string::npos) return;
+    m = m.substr(first, last - first + 1);
+    if (m.compare(0, 4, "ERR ") == 0) {
+      auto colon = m.find(" : ");
+      if (colon != std::string::npos) m = m.substr(colon + 3);
+    }
+    if (std::find(messages_.begin(), messages_.end(), m) == messages_.end()) messages_.push_back(m);
+  }
+
+private:
+  mutable std::vector<std::string> messages_;
+};
+
+Handle(FailureMessages) failure_messages;
+
+/// ": first; second" from what OpenCASCADE said, or "".
+std::string occt_words(const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> all;
+  if (!failure_messages.IsNull()) all = failure_messages->messages();
+  for (const auto& m : extra)
+    if (std::find(all.begin(), all.end(), m) == all.end()) all.push_back(m);
+  std::string out;
+  for (std::size_t i = 0; i < all.size() && i < 3; ++i)
+    out += (i ? "; " : ": ") + all[i];
+  return out;
+}
+
+const char* status_words(IFSelect_ReturnStatus st) {
+  switch (st) {
+  case IFSelect_RetVoid:
+    return "it found nothing to read";
+  case IFSelect_RetDone:
+    return "done";
+  case IFSelect_RetError:
+    return "the data is in error";
+  case IFSelect_RetFail:
+    return "reading failed";
+  case IFSelect_RetStop:
+    return "reading was stopped";
+  }
+  return "unknown status";
+}
+
+/// The first few failure messages OpenCASCADE's interface checker recorded while loading.
+std::vector<std::string> check_messages(XSControl_Reader& reader) {
+  std::vector<std::string> out;
+  try {
+    Handle(XSControl_WorkSession) ws = reader.WS();
+    if (ws.IsNull()) return out;
+    Interface_CheckIterator checks = ws->ModelCheckList();
+    for (checks.Start(); checks.More() && out.size() < 3; checks.Next()) {
+      const Handle(Interface_Check)& check = checks.Value();
+      for (int i = 1; i <= check->NbFails() && out.size() < 3; ++i) {
+        std::string m = check->CFail(i);
+        if (m == "DATA NOT AVAILABLE FOR CHECK") continue; // says only that nothing was read
+        out.push_back(checks.Number() > 0 ? fmt::format("entity #{}: {}", checks.Number(), m) : m);
+      }
+    }
+  } catch (const Standard_Failure&) {
+    // The messages are a courtesy; the status already says the file was refused.
+  }
+  return out;
+}
+
+TopoDS_Shape read_with(XSControl_Reader& reader, const std::string& path, const char* what) {
+  IFSelect_ReturnStatus st = reader.ReadFile(path.c_str());
+  if (st != IFSelect_RetDone)
+    fail(ErrorKind::malformed,
+         fmt::format("OpenCASCADE's {} reader refuses the file ({}){}", what, status_words(st),
+                     occt_words(check_messages(reader))),
+         failure_messages.IsNull() ? 0 : failure_messages->first_line());
+  reader.TransferRoots();
+  if (reader.NbShapes() == 0) return TopoDS_Shape();
+  return reader.OneShape();
+}
+
+/// A solid of a STEP file (MANIFOLD_SOLID_BREP, BREP_WITH_VOIDS, FACETED_BREP) that is
+/// suspect: its outer shell is written as an OPEN_SHELL (a solid's must be a CLOSED_SHELL), or
+/// OpenCASCADE made no solid of it (it does so when the shell does not close).
+struct StepSolidClaim {
+  int entity = 0;       ///< the solid's entity number (#n)
+  int shell_entity = 0; ///< its outer shell's, 0 if not found
+  bool declared_open = false;
+  TopoDS_Shape result;  ///< what OpenCASCADE made of the solid (may be null)
+};
+
+struct ReadShape {
+  TopoDS_Shape shape;
+  std::vector<StepSolidClaim> claims; ///< STEP only
+};
+
+bool has_solid(const TopoDS_Shape& s) {
+  return !s.IsNull() && TopExp_Explorer(s, TopAbs_SOLID).More();
+}
+
+/// The number an entity has in the file (#n), which need not be its rank in the model.
+int entity_label(const Handle(Interface_InterfaceModel)& model, const Handle(Standard_Transient)& entity) {
+  Handle(TCollection_HAsciiString) label = model->StringLabel(entity);
+  if (!label.IsNull()) {
+    const char* text = label->ToCString();
+    while (*text == '#' || *text == ' ')
+      ++text;
+    if (std::isdigit(static_cast<unsigned char>(*text))) return std::atoi(text);
+  }
+  return model->Number(entity);
+}
+
+/// The suspect solids of a STEP file (see StepSolidClaim). The entities are recognized by their
+/// type names, so that no STEP data class needs linking.
+std::vector<StepSolidClaim> step_solid_claims(XSControl_Reader& reader) {
+  std::vector<StepSolidClaim> out;
+  try {
+    Handle(XSControl_WorkSession) ws = reader.WS();
+    if (ws.IsNull() || ws->TransferReader().IsNull() || ws->Model().IsNull()) return out;
+    Handle(Transfer_TransientProcess) tp = ws->TransferReader()->TransientProcess();
+    const Handle(Interface_InterfaceModel)& model = ws->Model();
+    for (int i = 1; i <= model->NbEntities(); ++i) {
+      const Handle(Standard_Transient)& entity = model->Value(i);
+      if (!entity->IsKind("StepShape_ManifoldSolidBrep")) continue;
+      StepSolidClaim c;
+      c.entity = entity_label(model, entity);
+      for (Interface_EntityIterator it = ws->Graph().Shareds(entity); it.More(); it.Next())
+        if (it.Value()->IsKind("StepShape_ConnectedFaceSet")) {
+          c.shell_entity = entity_label(model, it.Value());
+          c.declared_open = it.Value()->IsKind("StepShape_OpenShell");
+          break;
+        }
+      if (!tp.IsNull()) {
+        Handle(Transfer_Binder) binder = tp->Find(entity);
+        if (!binder.IsNull()) c.result = TransferBRep::ShapeResult(binder);
+      }
+      if (c.declared_open || (!c.result.IsNull() && !has_solid(c.result))) out.push_back(c);
+    }
+  } catch (const Standard_Failure&) {
+    // The check is a courtesy on top of the topological one; a failure in it proves nothing.
+  }
+  return out;
+}
+
+ReadShape read_shape(const std::string& path, CadFormat format) {
+  switch (format) {
+  case CadFormat::step: {
+    STEPControl_Reader reader;
+    ReadShape r;
+    r.shape = read_with(reader, path, "STEP");
+    if (!r.shape.IsNull()) r.claims = step_solid_claims(reader);
+    return r;
+  }
+  case CadFormat::iges: {
+    IGESControl_Reader reader;
+    return {read_with(reader, path, "IGES"), {}};
+  }
+  case CadFormat::brep: {
+    TopoDS_Shape shape;
+    BRep_Builder builder;
+    if (!BRepTools::Read(shape, path.c_str(), builder))
+      fail(ErrorKind::malformed, "OpenCASCADE cannot read this as a BREP file");
+    return {shape, {}};
+  }
+  }
+  return {};
+}
+
+/// The line of a STEP file where entity #n is defined ("#n = ..." or "#n=..."), 0 if not found.
+long step_entity_line(const std::string& path, int n) {
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  if (!f) return 0;
+  const std::string key = "#" + std::to_string(n);
+  std::string line;
+  long number = 0, found = 0;
+  int c;
+  while (!found) {
+    line.clear();
+    while ((c = std::fgetc(f)) != EOF && c != '\n')
+      line.push_back(static_cast<char>(c));
+    if (c == EOF && line.empty()) break;
+    ++number;
+    std::size_t at = line.find_first_not_of(" \t\r");
+    if (at == std::string::npos || line.compare(at, key.size(), key) != 0) continue;
+    at = line.find_first_not_of(" \t", at + key.size());
+    if (at != std::string::npos && line[at] == '=') found = number;
+  }
+  std::fclose(f);
+  return found;
+}
+
+/// "1, 2, 3" (at most 10, then "...").
+std::string id_list(const std::vector<int>& ids) {
+  std::string list;
+  for (std::size_t i = 0; i < ids.size() && i < 10; ++i)
+    list += (i ? ", " : "") + std::to_string(ids[i]);
+  if (ids.size() > 10) list += ", ...";
+  return list;
+}
+
+std::string count_of(int n, const char* one, const char* many) {
+  return fmt::format("{} {}", n, n == 1 ? one : many);
+}
+
+std::string point_words(const gp_Pnt& p) {
+  return fmt::format("({:.6g}, {:.6g}, {:.6g})", p.X(), p.Y(), p.Z());
+}
+
+/// The free edges of the shells of a shape: edges (but degenerated ones) that the faces of one
+/// shell use once. A seam counts twice in its face.
+struct FreeEdges {
+  int shells = 0, open_shells = 0;
+  std::vector<int> edges, faces; ///< ids in the maps given
+  gp_Pnt where;                  ///< on the first free edge
+};
+
+FreeEdges free_edges_of(const std::vector<TopoDS_Shape>& shells,
+                        const TopTools_IndexedMapOfShape& faces,
+                        const TopTools_IndexedMapOfShape& edges) {
+  FreeEdges out;
+  for (const auto& shell : shells) {
+    ++out.shells;
+    std::map<int, int> uses;       // edge -> how many times faces of the shell use it
+    std::map<int, int> first_face; // edge -> a face using it
+    for (TopExp_Explorer fx(shell, TopAbs_FACE); fx.More(); fx.Next())
+      for (TopExp_Explorer ex(fx.Current(), TopAbs_EDGE); ex.More(); ex.Next()) {
+        const TopoDS_Edge& edge = TopoDS::Edge(ex.Current());
+        if (BRep_Tool::Degenerated(edge) || edge.Orientation() == TopAbs_INTERNAL ||
+            edge.Orientation() == TopAbs_EXTERNAL)
+          continue;
+        const int e = edges.FindIndex(edge);
+        if (e == 0) continue;
+        if (uses[e]++ == 0) first_face[e] = faces.FindIndex(fx.Current());
+      }
+    bool open = false;
+    for (const auto& [e, n] : uses) {
+      if (n != 1) continue;
+      if (out.edges.empty()) {
+        const TopoDS_Edge& edge = TopoDS::Edge(edges(e));
+        try {
+          BRepAdaptor_Curve curve(edge);
+          out.where = curve.Value(0.5 * (curve.FirstParameter() + curve.LastParameter()));
+        } catch (const Standard_Failure&) {
+          out.where = BRep_Tool::Pnt(TopExp::FirstVertex(edge));
+        }
+      }
+      out.edges.push_back(e);
+      if (std::find(out.faces.begin(), out.faces.end(), first_face[e]) == out.faces.end())
+        out.faces.push_back(first_face[e]);
+      open = true;
+    }
+    out.open_shells += open;
+  }
+  std::sort(out.faces.begin(), out.faces.end());
+  return out;
+}
+
+/// "its shell is open: 4 free edges (B-rep edges ..., each used by a single face: faces ...;
+/// the first at (x, y, z))"
+std::string free_edge_words(const FreeEdges& fe, const std::string& shell) {
+  return fmt::format(
+      "{} open: {} (B-rep edges {}, each used by a single face: {} {}; the first at {})",
+      fe.shells > 1 ? fmt::format("{} of its {} shells are", fe.open_shells, fe.shells)
+                    : "its shell" + shell + " is",
+      count_of(static_cast<int>(fe.edges.size()), "free edge", "free edges"), id_list(fe.edges),
+      fe.faces.size() == 1 ? "face" : "faces", id_list(fe.faces), point_words(fe.where));
+}
+
+/// A solid must be closed: in each of its shells every edge (but a degenerated one) is used by
+/// two faces, or twice by one face (a seam). An edge used once is a free edge: the shell has a
+/// hole there, whatever the file calls the shape. For STEP, a solid OpenCASCADE did not make a
+/// solid of (it makes a shell of a solid whose shell does not close) is checked so too; and a
+/// solid whose shell the file writes as an OPEN_SHELL is refused even if it closes: the file
+/// contradicts itself (it says the boundary of that solid is open). Numbers are those of the
+/// shape as read (TopExp::MapShapes order), entities (#n) those of the STEP file.
+void check_solids_closed(const std::string& path, const ReadShape& read) {
+  const TopoDS_Shape& shape = read.shape;
+  TopTools_IndexedMapOfShape solids, shells, faces, edges;
+  TopExp::MapShapes(shape, TopAbs_SOLID, solids);
+  TopExp::MapShapes(shape, TopAbs_SHELL, shells);
+  TopExp::MapShapes(shape, TopAbs_FACE, faces);
+  TopExp::MapShapes(shape, TopAbs_EDGE, edges);
+  std::vector<std::string> open;
+  int open_solids = 0;
+  auto add = [&](const std::string& words) {
+    ++open_solids;
+    if (open.size() < 3) open.push_back(words);
+  };
+  // The shells of the shape that are `s` or share its TShape (an instance placed elsewhere).
+  auto placed = [&](const TopoDS_Shape& s) {
+    std::vector<TopoDS_Shape> out;
+    for (TopExp_Explorer sh(s, TopAbs_SHELL); sh.More(); sh.Next()) {
+      if (shells.Contains(sh.Current())) {
+        out.push_back(sh.Current());
+        continue;
+      }
+      for (int i = 1; i <= shells.Extent(); ++i)
+        if (shells(i).IsPartner(sh.Current())) {
+          out.push_back(shells(i));
+          break;
+        }
+    }
+    return out;
+  };
+  auto solid_index = [&](const TopoDS_Shape& result) {
+    for (int i = 1; i <= solids.Extent(); ++i)
+      if (solids(i).IsPartner(result)) return i;
+    return 0;
+  };
+  auto claim_of = [&](int s) -> const StepSolidClaim* {
+    for (const auto& c : read.claims)
+      if (!c.result.IsNull() && solid_index(c.result) == s) return &c;
+    return nullptr;
+  };
+  auto shell_words = [](const StepSolidClaim* c) {
+    if (c == nullptr || c->shell_entity == 0) return std::string();
+    return fmt::format(" #{}{}", c->shell_entity, c->declared_open ? " (an OPEN_SHELL)" : "");
+  };
+  for (int s = 1; s <= solids.Extent(); ++s) {
+    std::vector<TopoDS_Shape> own;
+    for (TopoDS_Iterator it(solids(s)); it.More(); it.Next())
+      if (it.Value().ShapeType() == TopAbs_SHELL) own.push_back(it.Value());
+    const FreeEdges fe = free_edges_of(own, faces, edges);
+    if (fe.edges.empty()) continue;
+    const StepSolidClaim* c = claim_of(s);
+    add(fmt::format("solid {}{}: {}", s, c ? fmt::format(" (#{})", c->entity) : "",
+                    free_edge_words(fe, shell_words(c))));
+  }
+  for (const auto& c : read.claims) {
+    if (c.result.IsNull() || has_solid(c.result)) continue;
+    const FreeEdges fe = free_edges_of(placed(c.result), faces, edges);
+    add(fmt::format("solid #{} (OpenCASCADE reads it as a shell only){}", c.entity,
+                    fe.edges.empty() ? std::string()
+                                     : ": " + free_edge_words(fe, shell_words(&c))));
+  }
+  if (open_solids > 0) {
+    std::string message;
+    for (const auto& o : open)
+      message += (message.empty() ? "" : "; ") + o;
+    if (open_solids > static_cast<int>(open.size()))
+      message += fmt::format("; and {} more", count_of(open_solids - static_cast<int>(open.size()),
+                                                        "open solid", "open solids"));
+    fail(ErrorKind::invalid_plc,
+         message + " — the file claims " +
+             (open_solids == 1 ? "a solid that is" : "solids that are") +
+             " not closed, and no volume can be meshed inside an open boundary");
+  }
+  for (const auto& c : read.claims) {
+    if (!c.declared_open) continue;
+    const int s = c.result.IsNull() ? 0 : solid_index(c.result);
+    std::size_t more = 0;
+    for (const auto& o : read.claims)
+      more += o.declared_open && &o != &c;
+    fail(ErrorKind::malformed,
+         fmt::format("#{}{} is bounded by #{}, an OPEN_SHELL{}: a solid's shell must be a "
+                     "CLOSED_SHELL in STEP, so the file claims a solid whose boundary it says "
+                     "is open (topologically its faces do close: no free edge); if the part is "
+                     "a solid, its shell should be written as a CLOSED_SHELL",
+                     c.entity, s > 0 ? fmt::format(" (solid {})", s) : std::string(),
+                     c.shell_entity,
+                     more > 0 ? fmt::format(" ({} more solids like it)", more) : std::string()),
+         step_entity_line(path, c.shell_entity));
+  }
+}
+
+/// Where two or more solids touch or overlap, their faces must become shared faces for the PLC
+/// to be valid: OpenCASCADE's general fuse splits them so. Disjoint solids are left as they are.
+TopoDS_Shape fuse_touching_solids(const TopoDS_Shape& shape, SurfaceSoup& soup) {
+  TopTools_IndexedMapOfShape solids;
+  TopExp::MapShapes(shape, TopAbs_SOLID, solids);
+  const int n = solids.Extent();
+  if (n < 2) return shape;
+
+  std::vector<Bnd_Box> boxes(n + 1);
+  for (int i = 1; i <= n; ++i) {
+    BRepBndLib::Add(solids(i), boxes[i]);
+    boxes[i].Enlarge(Precision::Confusion());
+  }
+  bool any_close = false;
+  for (int i = 1; i <= n && !any_close; ++i)
+    for (int j = i + 1; j <= n && !any_close; ++j)
+      any_close = !boxes[i].IsOut(boxes[j]);
+  if (!any_close) {
+    soup.notes.push_back(fmt::format("the {} solids are disjoint (their bounding boxes do not "
+                                     "meet): no general fuse needed",
+                                     n));
+    return shape;
+  }
+
+  TopTools_ListOfShape arguments;
+  double volume_before = 0;
+  for (int i = 1; i <= n; ++i) {
+    arguments.Append(solids(i));
+    GProp_GProps props;
+    BRepGProp::VolumeProperties(solids(i), props);
+    volume_before += std::fabs(props.Mass());
+  }
+  int faces_before = 0;
+  {
+    TopTools_IndexedMapOfShape all_faces;
+    TopExp::MapShapes(shape, TopAbs_FACE, all_faces);
+    faces_before = all_faces.Extent();
+  }
+  BRepAlgoAPI_BuilderAlgo fuse;
+  fuse.SetArguments(arguments);
+  fuse.SetRunParallel(Standard_False);
+  fuse.SetNonDestructive(Standard_True);
+  fuse.Build();
+  if (!fuse.IsDone() || fuse.HasErrors() || fuse.Shape().IsNull()) {
+    soup.notes.push_back(fmt::format(
+        "OpenCASCADE's general fuse failed on the {} solids: they are kept as read, and where "
+        "they touch their faces are not shared",
+        n));
+    return shape;
+  }
+  TopoDS_Shape fused = fuse.Shape();
+
+  TopTools_IndexedMapOfShape fused_solids, fused_faces;
+  TopExp::MapShapes(fused, TopAbs_SOLID, fused_solids);
+  TopExp::MapShapes(fused, TopAbs_FACE, fused_faces);
+  TopTools_IndexedDataMapOfShapeListOfShape face_solids;
+  TopExp::MapShapesAndUniqueAncestors(fused, TopAbs_FACE, TopAbs_SOLID, face_solids);
+  int shared = 0;
+  for (int i = 1; i <= face_solids.Extent(); ++i)
+    shared += face_solids(i).Extent() >= 2;
+  double volume_after = 0;
+  for (int i = 1; i <= fused_solids.Extent(); ++i) {
+    GProp_GProps props;
+    BRepGProp::VolumeProperties(fused_solids(i), props);
+    volume_after += std::fabs(props.Mass());
+  }
+  const std::string counts = fmt::format(
+      "{} became {}, {} shared by two solids; {}, one region each; face, edge and solid ids "
+      "are those of the fused shape",
+      count_of(faces_before, "face", "faces"), fused_faces.Extent(),
+      count_of(shared, "face", "faces"), count_of(fused_solids.Extent(), "solid", "solids"));
+  std::string note =
+      shared > 0
+          ? fmt::format("the {} solids touch: OpenCASCADE's general fuse made their contacts "
+                        "conformal ({})",
+                        n, counts)
+          : fmt::format("the bounding boxes of the {} solids meet, but OpenCASCADE's general "
+                        "fuse found no face shared by two solids ({})",
+                        n, counts);
+  if (fused_solids.Extent() != n || volume_before - volume_after > 1e-6 * volume_before)
+    note += fmt::format("; the solids overlap: their volumes add up to {:g}, their union is {:g}",
+                        volume_before, volume_after);
+  if (fuse.HasWarnings()) note += "; the general fuse reported warnings";
+  soup.notes.push_back(note);
+  return fused;
+}
+
+Point3 to_point(const gp_Pnt& p) {
+  return {p.X(), p.Y(), p.Z()};
+}
+
+Point3 sub(const Point3& a, const Point3& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+Point3 cross(const Point3& a, const Point3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+double dot(const Point3& a, const Point3& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+double norm(const Point3& a) {
+  return std::sqrt(dot(a, a));
+}
+
+/// Parity of the crossings of the ray from `p` along `d` with the triangles: odd means inside.
+bool ray_parity(const SurfaceSoup& soup, const std::vector<std::array<std::uint32_t, 3>>& tris,
+                const Point3& p, const Point3& d) {
+  int crossings = 0;
+  for (const auto& t : tris) {
+    const Point3& a = soup.points[t[0]];
+    Point3 e1 = sub(soup.points[t[1]], a), e2 = sub(soup.points[t[2]], a);
+    Point3 h = cross(d, e2);
+    double det = dot(e1, h);
+    if (std::fabs(det) < 1e-300) continue;
+    Point3 s = sub(p, a);
+    double u = dot(s, h) / det;
+    if (u < 0 || u > 1) continue;
+    Point3 q = cross(s, e1);
+    double v = dot(d, q) / det;
+    if (v < 0 || u + v > 1) continue;
+    if (dot(e2, q) / det > 0) ++crossings;
+  }
+  return crossings % 2 == 1;
+}
+
+/// Inside the tessellated surface: majority of three rays in unrelated directions, so that a
+/// ray grazing an edge of the tessellation cannot decide alone.
+bool inside_tessellation(const SurfaceSoup& soup,
+                         const std::vector<std::array<std::uint32_t, 3>>& tris, const Point3& p) {
+  static const Point3 dirs[3] = {
+      {0.5773, 0.6123, 0.5402}, {-0.7071, 0.1234, 0.6963}, {0.2117, -0.8711, -0.4432}};
+  int votes = 0;
+  for (const auto& d : dirs)
+    votes += ray_parity(soup, tris, p, d);
+  return votes >= 2;
+}
+
+/// The triangles of each face (1-based) in soup points, oriented as the face is in the map of
+/// faces, whether the soup gives the face as its triangles or as one polygon.
+using FaceTriangles = std::vector<std::vector<std::array<std::uint32_t, 3>>>;
+
+/// One region seed per solid: a point inside both the B-rep solid (OpenCASCADE's classifier)
+/// and its tessellation (what the mesher will see), just behind the largest triangle of one of
+/// its faces, planar faces first (there the tessellation is exact).
+void add_region_seeds(const TopoDS_Shape& shape, const TopTools_IndexedMapOfShape& faces,
+                      const FaceTriangles& face_tris, std::int32_t first_solid_source,
+                      SurfaceSoup& soup) {
+  TopTools_IndexedMapOfShape solids;
+  TopExp::MapShapes(shape, TopAbs_SOLID, solids);
+  std::vector<int> missing;
+  for (int s = 1; s <= solids.Extent(); ++s) {
+    const TopoDS_Shape& solid = solids(s);
+    TopTools_IndexedMapOfShape solid_faces;
+    TopExp::MapShapes(solid, TopAbs_FACE, solid_faces);
+
+    struct Candidate {
+      bool planar;
+      Point3 centroid, inward;
+      double size;
+    };
+    std::vector<Candidate> candidates;
+    std::vector<std::array<std::uint32_t, 3>> tris;
+    for (int i = 1; i <= solid_faces.Extent(); ++i) {
+      const TopoDS_Face& face = TopoDS::Face(solid_faces(i));
+      int f = faces.FindIndex(face);
+      if (f == 0) continue;
+      // The soup's triangles are oriented as the face is in `faces`; in this solid the face
+      // may be the other way round (a face shared by two solids).
+      const bool flip =
+          (faces(f).Orientation() == TopAbs_REVERSED) != (face.Orientation() == TopAbs_REVERSED);
+      double best_area = 0;
+      Candidate best{};
+      for (const auto& loop : face_tris[f]) {
+        tris.push_back(loop);
+        const Point3 &a = soup.points[loop[0]], &b = soup.points[loop[1]],
+                     &c = soup.points[loop[2]];
+        Point3 n = cross(sub(b, a), sub(c, a));
+        double area2 = norm(n);
+        if (area2 > best_area) {
+          best_area = area2;
+          double sign = flip ? 1.0 : -1.0;
+          best.centroid = {(a.x + b.x + c.x) / 3, (a.y + b.y + c.y) / 3, (a.z + b.z + c.z) / 3};
+          best.inward = {sign * n.x / area2, sign * n.y / area2, sign * n.z / area2};
+          best.size = std::max({norm(sub(b, a)), norm(sub(c, b)), norm(sub(a, c))});
+        }
+      }
+      if (best_area > 0) {
+        best.planar = BRepAdaptor_Surface(face, Standard_False).GetType() == GeomAbs_Plane;
+        candidates.push_back(best);
+      }
+    }
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.planar > b.planar; });
+    if (candidates.size() > 64) candidates.resize(64);
+
+    BRepClass3d_SolidClassifier classifier(solid);
+    bool found = false;
+    for (const auto& c : candidates) {
+      for (double fraction : {1e-2, 1e-3, 1e-4}) {
+        double step = fraction * c.size;
+        Point3 p{c.centroid.x + step * c.inward.x, c.centroid.y + step * c.inward.y,
+                 c.centroid.z + step * c.inward.z};
+        classifier.Perform(gp_Pnt(p.x, p.y, p.z), Precision::Confusion());
+        if (classifier.State() != TopAbs_IN || !inside_tessellation(soup, tris, p)) continue;
+        RegionSeed seed;
+        seed.at = p;
+        seed.attribute = s;
+        seed.source = first_solid_source + s - 1;
+        soup.regions.push_back(seed);
+        found = true;
+        break;
+      }
+      if (found) break;
+    }
+    if (!found) missing.push_back(s);
+  }
+  if (!missing.empty())
+    soup.notes.push_back(fmt::format("no point inside {} was found for a region seed ({})",
+                                     count_of(static_cast<int>(missing.size()), "solid", "solids"),
+                                     id_list(missing)));
+}
+
+using NodeTriangle = std::array<int, 3>;
+
+using UV = std::array<double, 2>;
+
+double orient(const UV& a, const UV& b, const UV& c) {
+  return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+}
+
+/// Shape quality of a triangle in space: 4 sqrt(3) area / sum of squared sides, 1 for an
+/// equilateral triangle, 0 for a degenerate one.
+double triangle_quality(const Point3& a, const Point3& b, const Point3& c) {
+  const double area2 = norm(cross(sub(b, a), sub(c, a)));
+  const double sides = dot(sub(b, a), sub(b, a)) + dot(sub(c, b), sub(c, b)) +
+                       dot(sub(a, c), sub(a, c));
+  return sides > 0 ? 2 * std::sqrt(3.0) * area2 / sides : 0;
+}
+
+/// Triangulates a simple polygon, counter-clockwise in `uv`, by ear clipping; of the ears it
+/// takes the one of best shape in space (`xyz`). False (and nothing added) when the polygon is
+/// not simple and counter-clockwise in `uv`.
+bool ear_clip(std::vector<int> poly, const std::vector<UV>& uv, const std::vector<Point3>& xyz,
+              std::vector<NodeTriangle>& out) {
+  if (poly.size() < 3) return false;
+  double area = 0;
+  for (std::size_t i = 0; i < poly.size(); ++i)
+    area += orient(uv[poly[0]], uv[poly[i]], uv[poly[(i + 1) % poly.size()]]);
+  if (!(area > 0)) return false;
+  std::vector<NodeTriangle> tris;
+  while (poly.size() > 3) {
+    const std::size_t k = poly.size();
+    long best = -1;
+    double best_quality = -1;
+    for (std::size_t i = 0; i < k; ++i) {
+      const int a = poly[(i + k - 1) % k], b = poly[i], c = poly[(i + 1) % k];
+      if (!(orient(uv[a], uv[b], uv[c]) > 0)) continue;
+      bool empty = true;
+      for (int q : poly) {
+        if (q == a || q == b || q == c) continue;
+        if (orient(uv[a], uv[b], uv[q]) >= 0 && orient(uv[b], uv[c], uv[q]) >= 0 &&
+            orient(uv[c], uv[a], uv[q]) >= 0) {
+          empty = false;
+          break;
+        }
+      }
+      if (!empty) continue;
+      const double quality = triangle_quality(xyz[a], xyz[b], xyz[c]);
+      if (quality > best_quality) {
+        best_quality = quality;
+        best = static_cast<long>(i);
+      }
+    }
+    if (best < 0) return false;
+    const std::size_t i = static_cast<std::size_t>(best);
+    tris.push_back({poly[(i + k - 1) % k], poly[i], poly[(i + 1) % k]});
+    poly.erase(poly.begin() + static_cast<long>(i));
+  }
+  if (!(orient(uv[poly[0]], uv[poly[1]], uv[poly[2]]) > 0)) return false;
+  tris.push_back({poly[0], poly[1], poly[2]});
+  out.insert(out.end(), tris.begin(), tris.end());
+  return true;
+}
+
+/// Triangulates a polygon in space with the least total area (dynamic programming over its
+/// diagonals, as in hole filling), keeping its orientation; no triangle of nearly no shape is
+/// used. For a thin gap between two nearly tangent curves this is the strip between them. False
+/// (and nothing added) if there is no such triangulation.
+bool least_area_fill(const std::vector<int>& poly, const std::vector<Point3>& xyz,
+                     std::vector<NodeTriangle>& out) {
+  const std::size_t n = poly.size();
+  if (n < 3 || n > 200) return false;
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> cost(n * n, 0);
+  std::vector<int> split(n * n, -1);
+  for (std::size_t len = 2; len < n; ++len)
+    for (std::size_t i = 0; i + len < n; ++i) {
+      const std::size_t j = i + len;
+      double best = inf;
+      for (std::size_t m = i + 1; m < j; ++m) {
+        const Point3 &a = xyz[poly[i]], &b = xyz[poly[m]], &c = xyz[poly[j]];
+        if (triangle_quality(a, b, c) < 1e-9) continue;
+        const double total = cost[i * n + m] + cost[m * n + j] + 0.5 * norm(cross(sub(b, a), sub(c, a)));
+        if (total < best) {
+          best = total;
+          split[i * n + j] = static_cast<int>(m);
+        }
+      }
+      cost[i * n + j] = best;
+    }
+  if (!std::isfinite(cost[n - 1])) return false;
+  std::vector<std::pair<std::size_t, std::size_t>> todo{{0, n - 1}};
+  std::vector<NodeTriangle> tris;
+  while (!todo.empty()) {
+    auto [i, j] = todo.back();
+    todo.pop_back();
+    if (j - i < 2) continue;
+    const std::size_t m = static_cast<std::size_t>(split[i * n + j]);
+    tris.push_back({poly[i], poly[m], poly[j]});
+    todo.push_back({i, m});
+    todo.push_back({m, j});
+  }
+  out.insert(out.end(), tris.begin(), tris.end());
+  return true;
+}
+
+/// BRepMesh sometimes leaves boundary nodes of a face out of all its triangles (seen on thin
+/// B-spline faces, where two edges of the face run within their tolerance of each other): the
+/// triangulation's border then bypasses a run of nodes of an edge polygon, and the face would not
+/// meet its neighbour there. The gap is the polygon between the skipped run and the border sides
+/// that bypass it; it is triangulated in the face's parameter plane (where the face is a plane
+/// region, so that no triangle folds over another), by ear clipping. `segments` are the polygon
+/// segments of the face's (non-degenerated) edges; `uv` and `xyz` the nodes (1-based). Closes
+/// one gap; false when there is none it can close.
+bool close_one_gap(std::vector<NodeTriangle>& tris, const std::vector<std::pair<int, int>>& segments,
+                   const std::vector<UV>& uv, const std::vector<Point3>& xyz) {
+  const int nb_nodes = static_cast<int>(uv.size()) - 1;
+  std::vector<char> used(nb_nodes + 1, 0);
+  for (const auto& t : tris)
+    for (int n : t)
+      used[n] = 1;
+  std::vector<std::vector<int>> next(nb_nodes + 1);
+  bool any_skipped = false;
+  for (const auto& [a, b] : segments) {
+    next[a].push_back(b);
+    next[b].push_back(a);
+    any_skipped = any_skipped || !used[a] || !used[b];
+  }
+  if (!any_skipped) return false;
+
+  // Triangles follow the parameter plane's orientation one way or the other: the gap's
+  // polygon is made counter-clockwise in the same sense.
+  double sense = 0;
+  for (const auto& t : tris)
+    sense += orient(uv[t[0]], uv[t[1]], uv[t[2]]) > 0 ? 1 : -1;
+  const bool mirrored = sense < 0;
+  std::vector<UV> uv_ccw = uv;
+  if (mirrored)
+    for (auto& p : uv_ccw)
+      p[1] = -p[1];
+
+  auto key = [](int a, int b) { return std::pair<int, int>(std::min(a, b), std::max(a, b)); };
+  std::set<std::pair<int, int>> is_segment;
+  for (const auto& [a, b] : segments)
+    is_segment.insert(key(a, b));
+  std::map<std::pair<int, int>, int> side_count;
+  for (const auto& t : tris)
+    for (int i = 0; i < 3; ++i)
+      ++side_count[key(t[i], t[(i + 1) % 3])];
+  // Border sides of the triangulation that are no polygon segment, as directed in their
+  // triangle (the triangle on their left in the counter-clockwise sense).
+  std::map<int, std::vector<int>> stray;
+  for (const auto& t : tris)
+    for (int i = 0; i < 3; ++i) {
+      int u = t[i], v = t[(i + 1) % 3];
+      if (mirrored) std::swap(u, v);
+      if (side_count[key(u, v)] == 1 && !is_segment.count(key(u, v))) stray[u].push_back(v);
+    }
+  // The shortest path of stray sides from `from` to `to` (at most 16 sides), or empty.
+  auto border_path = [&](int from, int to) {
+    std::map<int, int> parent{{from, 0}};
+    std::vector<int> frontier{from};
+    for (int depth = 0; depth < 16 && !frontier.empty(); ++depth) {
+      std::vector<int> further;
+      for (int u : frontier) {
+        auto it = stray.find(u);
+        if (it == stray.end()) continue;
+        for (int v : it->second) {
+          if (parent.count(v)) continue;
+          parent[v] = u;
+          if (v == to) {
+            std::vector<int> path{to};
+            while (path.back() != from)
+              path.push_back(parent[path.back()]);
+            std::reverse(path.begin(), path.end());
+            return path;
+          }
+          further.push_back(v);
+        }
+      }
+      frontier = std::move(further);
+    }
+    return std::vector<int>();
+  };
+
+  for (int a = 1; a <= nb_nodes; ++a) {
+    if (!used[a]) continue;
+    for (int first : next[a]) {
+      if (used[first]) continue;
+      // Follow the run of skipped nodes to the next node in a triangle.
+      std::vector<int> run{a, first};
+      int prev = a, cur = first;
+      bool ok = false;
+      while (run.size() <= static_cast<std::size_t>(nb_nodes) + 1) {
+        int step = 0, count = 0;
+        for (int n : next[cur])
+          if (n != prev) step = n, ++count;
+        if (count != 1) break;
+        run.push_back(step);
+        if (used[step]) {
+          ok = true;
+          break;
+        }
+        prev = cur;
+        cur = step;
+      }
+      if (!ok || run.back() == a) continue;
+      for (int pass = 0; pass < 2; ++pass) {
+        // The border runs from -> to past the gap; the gap's polygon runs the skipped nodes
+        // from -> to, then back along the border.
+        std::vector<int> chain = run;
+        if (pass == 1) std::reverse(chain.begin(), chain.end());
+        const std::vector<int> path = border_path(chain.front(), chain.back());
+        if (path.empty()) continue;
+        std::vector<int> polygon = chain;
+        for (std::size_t k = path.size() - 2; k >= 1; --k)
+          polygon.push_back(path[k]);
+        std::vector<NodeTriangle> added;
+        // In the parameter plane when the gap is a simple polygon there; else (the polylines
+        // of two nearly tangent edges cross there) in space.
+        if (!ear_clip(polygon, uv_ccw, xyz, added) && !least_area_fill(polygon, xyz, added))
+          continue;
+        if (mirrored)
+          for (auto& t : added)
+            std::swap(t[1], t[2]);
+        tris.insert(tris.end(), added.begin(), added.end());
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+/// Where BRepMesh left boundary nodes of a face out: how close they come to another edge of
+/// the face, against the two edges' tolerances. A face narrower than that has, within the
+/// B-rep's precision, no width there.
+struct Narrowness {
+  int skipped = 0;           ///< boundary nodes in no triangle
+  int edge_a = 0, edge_b = 0; ///< the edge of the skipped node closest to another edge, and that
+  double distance = std::numeric_limits<double>::infinity();
+  double tolerance_a = 0, tolerance_b = 0, tolerance = 0;
+};
+
+Narrowness narrowness(const std::vector<NodeTriangle>& tris,
+                      const std::vector<std::pair<int, int>>& segments,
+                      const std::vector<int>& segment_edges, const TopTools_IndexedMapOfShape& edges,
+                      const std::vector<Point3>& xyz) {
+  Narrowness out;
+  std::vector<char> used(xyz.size(), 0);
+  for (const auto& t : tris)
+    for (int n : t)
+      used[n] = 1;
+  // Each node's edges: skipped nodes inside one edge's polygon (a vertex is on two) are measured.
+  std::map<int, std::set<int>> edges_at;
+  for (std::size_t k = 0; k < segments.size(); ++k)
+    for (int n : {segments[k].first, segments[k].second})
+      edges_at[n].insert(segment_edges[k]);
+  std::map<int, int> edge_of;
+  for (const auto& [n, at] : edges_at) {
+    if (used[n]) continue;
+    ++out.skipped;
+    if (at.size() == 1) edge_of[n] = *at.begin();
+  }
+  for (const auto& [n, e] : edge_of) {
+    const Point3& p = xyz[n];
+    for (std::size_t k = 0; k < segments.size(); ++k) {
+      if (segment_edges[k] == e || segments[k].first == n || segments[k].second == n) continue;
+      const Point3 &a = xyz[segments[k].first], &b = xyz[segments[k].second];
+      const Point3 d = sub(b, a);
+      const double len2 = dot(d, d);
+      double t = len2 > 0 ? dot(sub(p, a), d) / len2 : 0;
+      t = std::clamp(t, 0.0, 1.0);
+      const Point3 q{a.x + t * d.x, a.y + t * d.y, a.z + t * d.z};
+      const double dist = norm(sub(p, q));
+      if (dist >= out.distance) continue;
+      out.distance = dist;
+      out.edge_a = e;
+      out.edge_b = segment_edges[k];
+    }
+  }
+  if (out.edge_a > 0) {
+    out.tolerance_a = BRep_Tool::Tolerance(TopoDS::Edge(edges(out.edge_a)));
+    out.tolerance_b = BRep_Tool::Tolerance(TopoDS::Edge(edges(out.edge_b)));
+    out.tolerance = out.tolerance_a + out.tolerance_b;
+  }
+  return out;
+}
+
+/// Closes the gaps (see close_one_gap) one by one, as long as there are; counts in `left` the
+/// boundary nodes still in no triangle. Returns the number of gaps closed.
+int recover_skipped_nodes(std::vector<NodeTriangle>& tris,
+                          const std::vector<std::pair<int, int>>& segments,
+                          const std::vector<UV>& uv, const std::vector<Point3>& xyz, long& left) {
+  const int nb_nodes = static_cast<int>(uv.size()) - 1;
+  int closed = 0;
+  while (closed < nb_nodes && close_one_gap(tris, segments, uv, xyz))
+    ++closed;
+  std::vector<char> used(nb_nodes + 1, 0);
+  for (const auto& t : tris)
+    for (int n : t)
+      used[n] = 1;
+  std::vector<char> on_polygon(nb_nodes + 1, 0);
+  for (const auto& [a, b] : segments)
+    on_polygon[a] = on_polygon[b] = 1;
+  for (int n = 1; n <= nb_nodes; ++n)
+    left += on_polygon[n] && !used[n];
+  return closed;
+}
+
+/// The face's edges as its triangulation knows them: explored from the FORWARD face, so that a
+/// seam edge comes with the orientation BRepMesh stored its two polygons under.
+TopExp_Explorer face_edges(const TopoDS_Face& face) {
+  return TopExp_Explorer(face.Oriented(TopAbs_FORWARD), TopAbs_EDGE);
+}
+
+const char* surface_type_name(GeomAbs_SurfaceType type) {
+  switch (type) {
+  case GeomAbs_Plane:
+    return "plane";
+  case GeomAbs_Cylinder:
+    return "cylinder";
+  case GeomAbs_Cone:
+    return "cone";
+  case GeomAbs_Sphere:
+    return "sphere";
+  case GeomAbs_Torus:
+    return "torus";
+  case GeomAbs_BezierSurface:
+    return "bezier";
+  case GeomAbs_BSplineSurface:
+    return "bspline";
+  case GeomAbs_SurfaceOfRevolution:
+    return "revolution";
+  case GeomAbs_SurfaceOfExtrusion:
+    return "extrusion";
+  case GeomAbs_OffsetSurface:
+    return "offset";
+  default:
+    return "other";
+  }
+}
+
+Point3 plane_normal(const gp_Pln& plane) {
+  const gp_Dir n = plane.Position().XDirection().Crossed(plane.Position().YDirection());
+  return {n.X(), n.Y(), n.Z()};
+}
+
+/// Puts the points of planar faces onto their planes. A B-rep edge or vertex lies within its
+/// tolerance of its faces, not on them: an edge's discretization taken from a curved
+/// neighbour, or a vertex, may be off a planar face by that much, and the face's triangles are
+/// then not coplanar. Each point on planar faces is moved to the nearest point of all their
+/// planes (the planes' intersection), if that is within its tolerance. Returns the number of
+/// points moved, and in `largest` the largest move, in `refused` the points that stay off.
+int snap_to_planes(SurfaceSoup& soup, const std::vector<double>& tolerance,
+                   const std::vector<std::vector<gp_Pln>>& planes_of, double& largest,
+                   int& refused) {
+  int moved = 0;
+  largest = 0;
+  refused = 0;
+  for (std::size_t p = 0; p < soup.points.size(); ++p) {
+    const auto& all = planes_of[p];
+    if (all.empty()) continue;
+    // Independent planes (at most three): a plane parallel to a chosen one or to the line of
+    // two chosen ones is only checked afterwards.
+    std::vector<Point3> n;
+    std::vector<double> c;
+    auto gram_det = [&](const std::vector<Point3>& m) {
+      if (m.size() == 1) return 1.0;
+      if (m.size() == 2) {
+        const double d = dot(m[0], m[1]);
+        return 1 - d * d;
+      }
+      return std::pow(dot(m[0], cross(m[1], m[2])), 2);
+    };
+    for (const auto& plane : all) {
+      Point3 normal = plane_normal(plane);
+      const gp_Pnt o = plane.Location();
+      std::vector<Point3> trial = n;
+      trial.push_back(normal);
+      if (trial.size() > 3 || gram_det(trial) < 1e-8) continue;
+      n = std::move(trial);
+      c.push_back(normal.x * o.X() + normal.y * o.Y() + normal.z * o.Z());
+    }
+    const Point3 q = soup.points[p];
+    std::vector<double> r(n.size());
+    for (std::size_t i = 0; i < n.size(); ++i)
+      r[i] = c[i] - dot(n[i], q);
+    // The smallest move d with n_i . (q + d) = c_i: d = sum lambda_i n_i, G lambda = r.
+    std::array<double, 3> lambda{0, 0, 0};
+    if (n.size() == 1) {
+      lambda[0] = r[0];
+    } else if (n.size() == 2) {
+      const double g = dot(n[0], n[1]), det = 1 - g * g;
+      lambda[0] = (r[0] - g * r[1]) / det;
+      lambda[1] = (r[1] - g * r[0]) / det;
+    } else {
+      // n is invertible: d = n^-1 r directly.
+      const Point3 a = cross(n[1], n[2]), b = cross(n[2], n[0]), e = cross(n[0], n[1]);
+      const double det = dot(n[0], a);
+      const Point3 d{(r[0] * a.x + r[1] * b.x + r[2] * e.x) / det,
+                     (r[0] * a.y + r[1] * b.y + r[2] * e.y) / det,
+                     (r[0] * a.z + r[1] * b.z + r[2] * e.z) / det};
+      const double m = norm(d);
+      if (m == 0) continue;
+      if (m > tolerance[p]) {
+        ++refused;
+        continue;
+      }
+      soup.points[p] = {q.x + d.x, q.y + d.y, q.z + d.z};
+      largest = std::max(largest, m);
+      ++moved;
+      continue;
+    }
+    Point3 d{0, 0, 0};
+    for (std::size_t i = 0; i < n.size(); ++i)
+      d = {d.x + lambda[i] * n[i].x, d.y + lambda[i] * n[i].y, d.z + lambda[i] * n[i].z};
+    const double m = norm(d);
+    if (m == 0) continue;
+    if (m > tolerance[p]) {
+      ++refused;
+      continue;
+    }
+    soup.points[p] = {q.x + d.x, q.y + d.y, q.z + d.z};
+    largest = std::max(largest, m);
+    ++moved;
+  }
+  return moved;
+}
+
+SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOptions& options,
+                       std::string& stage) {
+  SurfaceSoup soup;
+  soup.file = path;
+  soup.format = format_name(format);
+  soup.is_plc = false;
+  soup.expects_volume = true;
+  soup.keeps_isolated_points = false;
+
+  stage = "reading the file";
+  ReadShape read = read_shape(path, format);
+  TopoDS_Shape shape = read.shape;
+  TopTools_IndexedMapOfShape read_faces;
+  if (!shape.IsNull()) TopExp::MapShapes(shape, TopAbs_FACE, read_faces);
+  if (read_faces.Extent() == 0)
+    fail(ErrorKind::invalid_plc, "the file holds no solid, shell or face" + occt_words());
+
+  stage = "checking that the solids are closed";
+  check_solids_closed(path, read);
+
+  // A volume mesh is made of solids: where the file has some, faces bounding none of them
+  // (surface models, construction faces) are no part of it. Only a file without any solid is
+  // read as its faces.
+  {
+    TopTools_IndexedMapOfShape read_solids;
+    TopExp::MapShapes(shape, TopAbs_SOLID, read_solids);
+    if (read_solids.Extent() == 0) {
+      soup.notes.push_back("no solid in the file: its faces are read");
+    } else {
+      TopTools_IndexedMapOfShape solid_faces, solid_shells, all_shells;
+      for (int s = 1; s <= read_solids.Extent(); ++s) {
+        TopExp::MapShapes(read_solids(s), TopAbs_FACE, solid_faces);
+        TopExp::MapShapes(read_solids(s), TopAbs_SHELL, solid_shells);
+      }
+      if (solid_faces.Extent() < read_faces.Extent()) {
+        TopExp::MapShapes(shape, TopAbs_SHELL, all_shells);
+        int loose_shells = 0;
+        TopTools_IndexedMapOfShape in_loose_shells;
+        for (int i = 1; i <= all_shells.Extent(); ++i) {
+          if (solid_shells.Contains(all_shells(i))) continue;
+          ++loose_shells;
+          for (TopExp_Explorer fx(all_shells(i), TopAbs_FACE); fx.More(); fx.Next())
+            if (!solid_faces.Contains(fx.Current())) in_loose_shells.Add(fx.Current());
+        }
+        const int faces_in_loose_shells = in_loose_shells.Extent();
+        const int left_out = read_faces.Extent() - solid_faces.Extent();
+        const int free_faces = left_out - faces_in_loose_shells;
+        std::string where;
+        if (faces_in_loose_shells > 0)
+          where = fmt::format("{} in {}", count_of(faces_in_loose_shells, "face", "faces"),
+                              count_of(loose_shells, "shell", "shells"));
+        if (free_faces > 0)
+          where += (where.empty() ? "" : " and ") +
+                   count_of(free_faces, "face in no shell", "faces in no shell");
+        soup.notes.push_back(fmt::format(
+            "{} {} no solid: a volume mesh is made of the {} only; they are left out", where,
+            left_out == 1 ? "bounds" : "bound",
+            count_of(read_solids.Extent(), "solid", "solids")));
+        BRep_Builder builder;
+        TopoDS_Compound solids_only;
+        builder.MakeCompound(solids_only);
+        for (int s = 1; s <= read_solids.Extent(); ++s)
+          builder.Add(solids_only, read_solids(s));
+        shape = solids_only;
+      }
+    }
+  }
+
+  stage = "fusing touching solids";
+  shape = fuse_touching_solids(shape, soup);
+
+  TopTools_IndexedMapOfShape solids, faces, edges, vertices;
+  TopExp::MapShapes(shape, TopAbs_SOLID, solids);
+  TopExp::MapShapes(shape, TopAbs_FACE, faces);
+  TopExp::MapShapes(shape, TopAbs_EDGE, edges);
+  TopExp::MapShapes(shape, TopAbs_VERTEX, vertices);
+  const int nf = faces.Extent(), ne = edges.Extent(), ns = solids.Extent();
+
+  // --- tessellation
+  stage = "tessellating";
+  BRepTools::Clean(shape); // a BREP file may carry a triangulation without edge polygons
+  Bnd_Box box;
+  BRepBndLib::AddOptimal(shape, box, Standard_False, Standard_False);
+  const double diagonal = box.IsVoid() ? 0 : std::sqrt(box.SquareExtent());
+  const double deflection =
+      options.deflection > 0 ? options.deflection : options.relative_deflection * diagonal;
+  if (!(deflection > 0) || !std::isfinite(deflection))
+    fail(ErrorKind::invalid_plc,
+         fmt::format("the part has no extent (bounding box diagonal {:g})", diagonal));
+  BRepMesh_IncrementalMesh mesher(shape, deflection, Standard_False, options.angular_deflection,
+                                  Standard_False);
+  soup.notes.push_back(fmt::format(
+      "tessellation deflection {:.6g} ({:.3g}% of the diagonal {:.6g}), angular {:.3g} rad",
+      deflection, 100 * deflection / diagonal, diagonal, options.angular_deflection));
+  const int status = mesher.GetStatusFlags();
+  if (status & (IMeshData_OpenWire | IMeshData_SelfIntersectingWire | IMeshData_Failure |
+                IMeshData_UnorientedWire | IMeshData_TooFewPoints)) {
+    std::string what;
+    auto add = [&](int flag, const char* words) {
+      if (status & flag) what += (what.empty() ? "" : ", ") + std::string(words);
+    };
+    add(IMeshData_OpenWire, "open wire");
+    add(IMeshData_SelfIntersectingWire, "self-intersecting wire");
+    add(IMeshData_Failure, "failure on some faces");
+    add(IMeshData_UnorientedWire, "badly oriented wire");
+    add(IMeshData_TooFewPoints, "too few boundary points");
+    soup.notes.push_back("OpenCASCADE's BRepMesh reports: " + what);
+  }
+
+  // --- sources: faces, then edges, then solids, each in TopExp::MapShapes order. A face's name
+  // is its surface type, and says which solids share it.
+  stage = "building the soup";
+  TopTools_IndexedDataMapOfShapeListOfShape face_solids;
+  TopExp::MapShapesAndUniqueAncestors(shape, TopAbs_FACE, TopAbs_SOLID, face_solids);
+  std::vector<char> planar(nf + 1, 0);
+  for (int f = 1; f <= nf; ++f) {
+    const TopoDS_Face& face = TopoDS::Face(faces(f));
+    const GeomAbs_SurfaceType type = BRepAdaptor_Surface(face, Standard_False).GetType();
+    planar[f] = type == GeomAbs_Plane;
+    Source source{SourceKind::brep_face, f, surface_type_name(type), {}};
+    const int k = face_solids.FindIndex(face);
+    if (k > 0)
+      for (const auto& s : face_solids(k)) source.solids.push_back(solids.FindIndex(s));
+    std::sort(source.solids.begin(), source.solids.end());
+    soup.sources.push_back(std::move(source));
+  }
+  for (int e = 1; e <= ne; ++e)
+    soup.sources.push_back({SourceKind::brep_edge, e, {}, {}});
+  for (int s = 1; s <= ns; ++s)
+    soup.sources.push_back({SourceKind::brep_solid, s, {}, {}});
+  const std::int32_t edge_source0 = nf, solid_source0 = nf + ne;
+
+  // --- one point per vertex; each point's tolerance (of its vertex, edge or face) is kept
+  std::vector<double> tolerance;
+  for (int v = 1; v <= vertices.Extent(); ++v) {
+    const TopoDS_Vertex& vertex = TopoDS::Vertex(vertices(v));
+    soup.points.push_back(to_point(BRep_Tool::Pnt(vertex)));
+    tolerance.push_back(BRep_Tool::Tolerance(vertex));
+  }
+  auto add_point = [&](const gp_Pnt& p, double tol) {
+    soup.points.push_back(to_point(p));
+    tolerance.push_back(tol);
+    return static_cast<std::uint32_t>(soup.points.size() - 1);
+  };
+  auto vertex_point = [&](const TopoDS_Vertex& v, const gp_Pnt& fallback) -> std::uint32_t {
+    int i = v.IsNull() ? 0 : vertices.FindIndex(v);
+    if (i > 0) return static_cast<std::uint32_t>(i - 1);
+    return add_point(fallback, v.IsNull() ? Precision::Confusion() : BRep_Tool::Tolerance(v));
+  };
+
+  // --- one polyline per edge, from the first face whose triangulation holds it
+  std::vector<std::vector<std::uint32_t>> lines(ne + 1);
+  std::vector<char> degenerated(ne + 1, 0);
+  auto make_line = [&](const TopoDS_Edge& edge, const std::vector<gp_Pnt>& nodes) {
+    TopoDS_Vertex v1, v2;
+    TopExp::Vertices(edge, v1, v2); // v1 at the first parameter, as the polygons run
+    const double tol = BRep_Tool::Tolerance(edge);
+    std::vector<std::uint32_t> line;
+    line.push_back(vertex_point(v1, nodes.front()));
+    for (std::size_t k = 1; k + 1 < nodes.size(); ++k)
+      line.push_back(add_point(nodes[k], tol));
+    line.push_back(vertex_point(v2, nodes.back()));
+    return line;
+  };
+  for (int e = 1; e <= ne; ++e)
+    degenerated[e] = BRep_Tool::Degenerated(TopoDS::Edge(edges(e)));
+  for (int f = 1; f <= nf; ++f) {
+    const TopoDS_Face& face = TopoDS::Face(faces(f));
+    TopLoc_Location loc;
+    const Handle(Poly_Triangulation)& tri = BRep_Tool::Triangulation(face, loc);
+    if (tri.IsNull()) continue;
+    const gp_Trsf trsf = loc.Transformation();
+    for (TopExp_Explorer ex = face_edges(face); ex.More(); ex.Next()) {
+      const TopoDS_Edge& edge = TopoDS::Edge(ex.Current());
+      int e = edges.FindIndex(edge);
+      if (e == 0 || degenerated[e] || !lines[e].empty()) continue;
+      const Handle(Poly_PolygonOnTriangulation)& poly =
+          BRep_Tool::PolygonOnTriangulation(edge, tri, loc);
+      if (poly.IsNull() || poly->NbNodes() < 2) continue;
+      std::vector<gp_Pnt> nodes;
+      for (int k = 1; k <= poly->NbNodes(); ++k)
+        nodes.push_back(tri->Node(poly->Node(k)).Transformed(trsf));
+      lines[e] = make_line(edge, nodes);
+    }
+  }
+  int edges_without_polygon = 0;
+  for (int e = 1; e <= ne; ++e) {
+    if (degenerated[e] || !lines[e].empty()) continue;
+    const TopoDS_Edge& edge = TopoDS::Edge(edges(e));
+    TopLoc_Location loc;
+    const Handle(Poly_Polygon3D)& poly = BRep_Tool::Polygon3D(edge, loc);
+    if (poly.IsNull() || poly->NbNodes() < 2) {
+      ++edges_without_polygon;
+      continue;
+    }
+    std::vector<gp_Pnt> nodes;
+    const gp_Trsf trsf = loc.Transformation();
+    for (int k = poly->Nodes().Lower(); k <= poly->Nodes().Upper(); ++k)
+      nodes.push_back(poly->Nodes()(k).Transformed(trsf));
+    lines[e] = make_line(edge, nodes);
+  }
+  if (edges_without_polygon > 0)
+    soup.notes.push_back(fmt::format("{} no discretization from BRepMesh: left out",
+                                     count_of(edges_without_polygon, "edge has", "edges have")));
+
+  // --- the faces' triangles, their boundary nodes mapped onto the edge polylines
+  FaceTriangles face_tris(nf + 1);
+  std::vector<std::vector<gp_Pln>> planes_of;
+  std::vector<int> untriangulated;
+  std::vector<int> recovered_faces;
+  std::vector<std::string> narrow_faces;
+  long dropped = 0, conflicts = 0, unmapped_edges = 0, skipped_left = 0;
+  for (int f = 1; f <= nf; ++f) {
+    const TopoDS_Face& face = TopoDS::Face(faces(f));
+    TopLoc_Location loc;
+    const Handle(Poly_Triangulation)& tri = BRep_Tool::Triangulation(face, loc);
+    if (tri.IsNull() || tri->NbTriangles() == 0) {
+      untriangulated.push_back(f);
+      continue;
+    }
+    const gp_Trsf trsf = loc.Transformation();
+    std::vector<std::int64_t> node_point(tri->NbNodes() + 1, -1);
+    auto claim = [&](int node, std::uint32_t point) {
+      if (node_point[node] >= 0 && node_point[node] != point)
+        ++conflicts;
+      else
+        node_point[node] = point;
+    };
+    std::vector<std::pair<int, int>> segments;
+    std::vector<int> segment_edges; // the edge of each segment
+    for (TopExp_Explorer ex = face_edges(face); ex.More(); ex.Next()) {
+      const TopoDS_Edge& edge = TopoDS::Edge(ex.Current());
+      int e = edges.FindIndex(edge);
+      if (e == 0) continue;
+      const Handle(Poly_PolygonOnTriangulation)& poly =
+          BRep_Tool::PolygonOnTriangulation(edge, tri, loc);
+      if (poly.IsNull()) {
+        ++unmapped_edges;
+        continue;
+      }
+      if (degenerated[e]) {
+        TopoDS_Vertex v = TopExp::FirstVertex(edge);
+        std::uint32_t point = vertex_point(v, tri->Node(poly->Node(1)).Transformed(trsf));
+        for (int k = 1; k <= poly->NbNodes(); ++k)
+          claim(poly->Node(k), point);
+        continue;
+      }
+      const auto& line = lines[e];
+      if (line.size() != static_cast<std::size_t>(poly->NbNodes()))
+        fail(ErrorKind::invalid_plc,
+             fmt::format("the tessellation of B-rep face {} and of its edge {} disagree: {} "
+                         "nodes on the face's side of the edge, {} on the edge",
+                         f, e, poly->NbNodes(), line.size()));
+      for (int k = 1; k <= poly->NbNodes(); ++k)
+        claim(poly->Node(k), line[k - 1]);
+      for (int k = 1; k < poly->NbNodes(); ++k) {
+        segments.emplace_back(poly->Node(k), poly->Node(k + 1));
+        segment_edges.push_back(e);
+      }
+    }
+    std::vector<NodeTriangle> node_tris;
+    for (int t = 1; t <= tri->NbTriangles(); ++t) {
+      NodeTriangle nt;
+      tri->Triangle(t).Get(nt[0], nt[1], nt[2]);
+      node_tris.push_back(nt);
+    }
+    if (tri->HasUVNodes()) {
+      std::vector<UV> uv(tri->NbNodes() + 1, UV{0, 0});
+      std::vector<Point3> xyz(tri->NbNodes() + 1, Point3{0, 0, 0});
+      for (int k = 1; k <= tri->NbNodes(); ++k) {
+        const gp_Pnt2d q = tri->UVNode(k);
+        uv[k] = {q.X(), q.Y()};
+        xyz[k] = to_point(tri->Node(k).Transformed(trsf));
+      }
+      const Narrowness narrow = narrowness(node_tris, segments, segment_edges, edges, xyz);
+      if (recover_skipped_nodes(node_tris, segments, uv, xyz, skipped_left) > 0)
+        recovered_faces.push_back(f);
+      if (narrow.skipped > 0 && narrow.distance <= narrow.tolerance)
+        narrow_faces.push_back(fmt::format(
+            "B-rep face {} ({}) is narrower than its edges' tolerance: its edges {} and {} "
+            "come within {:.3g} of each other (tolerances {:.3g} and {:.3g}), and BRepMesh "
+            "left {} of its boundary nodes there out of its triangles",
+            f, surface_type_name(BRepAdaptor_Surface(face, Standard_False).GetType()),
+            narrow.edge_a, narrow.edge_b, narrow.distance, narrow.tolerance_a,
+            narrow.tolerance_b, narrow.skipped));
+    }
+
+    const double face_tolerance = BRep_Tool::Tolerance(face);
+    auto point_of = [&](int node) -> std::uint32_t {
+      if (node_point[node] < 0)
+        node_point[node] = add_point(tri->Node(node).Transformed(trsf), face_tolerance);
+      return static_cast<std::uint32_t>(node_point[node]);
+    };
+    // Triangulations follow the surface's normal; a reversed face (or a mirroring location)
+    // points the other way.
+    const bool flip = (face.Orientation() == TopAbs_REVERSED) != trsf.IsNegative();
+    for (const auto& nt : node_tris) {
+      std::uint32_t a = point_of(nt[0]), b = point_of(nt[1]), c = point_of(nt[2]);
+      if (flip) std::swap(b, c);
+      if (a == b || b == c || c == a) {
+        ++dropped;
+        continue;
+      }
+      face_tris[f].push_back({a, b, c});
+    }
+    if (planar[f]) {
+      const gp_Pln plane = BRepAdaptor_Surface(face).Plane();
+      planes_of.resize(soup.points.size());
+      std::set<std::uint32_t> used;
+      for (const auto& t : face_tris[f])
+        used.insert(t.begin(), t.end());
+      for (std::uint32_t p : used) {
+        auto& list = planes_of[p];
+        // A plane met again (faces of one plane, split by the fuse) counts once.
+        bool known = false;
+        for (const auto& q : list)
+          known = known || (q.Axis().IsParallel(plane.Axis(), 1e-12) &&
+                            q.Distance(plane.Location()) <= 1e-12 * std::max(1.0, diagonal));
+        if (!known) list.push_back(plane);
+      }
+    }
+  }
+  planes_of.resize(soup.points.size());
+  if (!untriangulated.empty())
+    soup.notes.push_back(
+        fmt::format("BRepMesh could not triangulate {} ({}): left out",
+                    count_of(static_cast<int>(untriangulated.size()), "B-rep face", "B-rep faces"),
+                    id_list(untriangulated)));
+  if (!recovered_faces.empty())
+    soup.notes.push_back(fmt::format(
+        "BRepMesh left boundary nodes of {} out of their triangles: the gaps were triangulated "
+        "(in the faces' parameter planes, or in space where the polylines of their edges cross "
+        "there), so that the faces meet their neighbours",
+        count_of(static_cast<int>(recovered_faces.size()), "B-rep face", "B-rep faces") + " (" +
+            id_list(recovered_faces) + ")"));
+  for (std::size_t i = 0; i < narrow_faces.size() && i < 4; ++i)
+    soup.notes.push_back(narrow_faces[i] +
+                         (i == 0 ? ": the gap is closed, but the triangles of so thin a face may "
+                                   "cross those of its neighbours"
+                                 : ""));
+  if (narrow_faces.size() > 4)
+    soup.notes.push_back(fmt::format("{} more faces are narrower than their edges' tolerance",
+                                     narrow_faces.size() - 4));
+  if (skipped_left > 0)
+    soup.notes.push_back(fmt::format("{} boundary nodes of faces are in no triangle of their "
+                                     "face: the surface has gaps there",
+                                     skipped_left));
+  if (dropped > 0)
+    soup.notes.push_back(fmt::format(
+        "{} degenerate triangles dropped (two corners on one point, at degenerated edges)",
+        dropped));
+  if (conflicts > 0)
+    soup.notes.push_back(fmt::format("{} triangulation nodes lie on two different B-rep "
+                                     "vertices or edges: the first was kept",
+                                     conflicts));
+  if (unmapped_edges > 0)
+    soup.notes.push_back(fmt::format("{} edge sides of faces have no polygon on the face's "
+                                     "triangulation: their nodes are not shared",
+                                     unmapped_edges));
+
+  // --- planar faces made flat
+  {
+    double largest = 0;
+    int refused = 0;
+    const int moved = snap_to_planes(soup, tolerance, planes_of, largest, refused);
+    if (moved > 0)
+      soup.notes.push_back(fmt::format(
+          "{} of planar faces moved onto their planes, by at most {:.3g} (within the "
+          "tolerances of their B-rep vertices and edges)",
+          count_of(moved, "point", "points"), largest));
+    if (refused > 0)
+      soup.notes.push_back(fmt::format(
+          "{} off their planar faces by more than their B-rep tolerance: left there",
+          count_of(refused, "point is", "points are")));
+  }
+
+  // --- the faces into the soup: one polygon per triangle (plc_builder merges a planar face's
+  // triangles into its facet, holes and all)
+  for (int f = 1; f <= nf; ++f) {
+    for (const auto& t : face_tris[f]) {
+      SoupPolygon polygon;
+      polygon.loops.push_back({t[0], t[1], t[2]});
+      polygon.marker = f;
+      polygon.source = f - 1;
+      soup.polygons.push_back(std::move(polygon));
+    }
+  }
+
+  // --- the edges as feature curves
+  for (int e = 1; e <= ne; ++e) {
+    if (degenerated[e] || lines[e].size() < 2) continue;
+    SoupCurve curve;
+    for (std::uint32_t p : lines[e])
+      if (curve.points.empty() || curve.points.back() != p) curve.points.push_back(p);
+    if (curve.points.size() < 2) continue;
+    curve.source = edge_source0 + e - 1;
+    soup.curves.push_back(std::move(curve));
+  }
+
+  // --- volume and regions
+  stage = "measuring the solids";
+  if (ns > 0) {
+    double volume = 0;
+    for (int s = 1; s <= ns; ++s) {
+      GProp_GProps props;
+      BRepGProp::VolumeProperties(solids(s), props);
+      volume += std::fabs(props.Mass());
+    }
+    soup.reference_volume = volume;
+    stage = "placing region seeds";
+    add_region_seeds(shape, faces, face_tris, solid_source0, soup);
+  }
+  return soup;
+}
+
+// --- the soup through the pipe ---------------------------------------------------------------
+
+const char* kind_name(ErrorKind k) {
+  switch (k) {
+  case ErrorKind::unreadable:
+    return "unreadable";
+  case ErrorKind::malformed:
+    return "malformed";
+  case ErrorKind::invalid_plc:
+    return "invalid_plc";
+  }
+  return "unreadable";
+}
+
+ErrorKind kind_of(const std::string& name) {
+  if (name == "malformed") return ErrorKind::malformed;
+  if (name == "invalid_plc") return ErrorKind::invalid_plc;
+  return ErrorKind::unreadable;
+}
+
+void put_xyz(std::vector<double>& out, const Point3& p) {
+  out.push_back(p.x);
+  out.push_back(p.y);
+  out.push_back(p.z);
+}
+
+json soup_to_json(const SurfaceSoup& soup) {
+  json j;
+  std::vector<double> xyz;
+  for (const auto& p : soup.points)
+    put_xyz(xyz, p);
+  j["points"] = std::move(xyz);
+  j["point_markers"] = soup.point_markers;
+
+  std::vector<std::uint32_t> loop_points, loop_sizes, poly_loops, poly_holes;
+  std::vector<std::int32_t> markers, sources;
+  std::vector<long> lines;
+  std::vector<double> hole_xyz;
+  for (const auto& poly : soup.polygons) {
+    poly_loops.push_back(static_cast<std::uint32_t>(poly.loops.size()));
+    for (const auto& loop : poly.loops) {
+      loop_sizes.push_back(static_cast<std::uint32_t>(loop.size()));
+      loop_points.insert(loop_points.end(), loop.begin(), loop.end());
+    }
+    poly_holes.push_back(static_cast<std::uint32_t>(poly.hole_points.size()));
+    for (const auto& h : poly.hole_points)
+      put_xyz(hole_xyz, h);
+    markers.push_back(poly.marker);
+    sources.push_back(poly.source);
+    lines.push_back(poly.line);
+  }
+  j["poly_loops"] = std::move(poly_loops);
+  j["loop_sizes"] = std::move(loop_sizes);
+  j["loop_points"] = std::move(loop_points);
+  j["poly_holes"] = std::move(poly_holes);
+  j["hole_points"] = std::move(hole_xyz);
+  j["poly_marker"] = std::move(markers);
+  j["poly_source"] = std::move(sources);
+  j["poly_line"] = std::move(lines);
+
+  std::vector<std::uint32_t> curve_sizes, curve_points;
+  std::vector<std::int32_t> curve_sources;
+  for (const auto& c : soup.curves) {
+    curve_sizes.push_back(static_cast<std::uint32_t>(c.points.size()));
+    curve_points.insert(curve_points.end(), c.points.begin(), c.points.end());
+    curve_sources.push_back(c.source);
+  }
+  j["curve_sizes"] = std::move(curve_sizes);
+  j["curve_points"] = std::move(curve_points);
+  j["curve_source"] = std::move(curve_sources);
+
+  json sources_json = json::array();
+  for (const auto& s : soup.sources)
+    sources_json.push_back({static_cast<int>(s.kind), s.id, s.name, s.solids});
+  j["sources"] = std::move(sources_json);
+
+  std::vector<double> holes;
+  for (const auto& h : soup.holes)
+    put_xyz(holes, h);
+  j["holes"] = std::move(holes);
+  json regions = json::array();
+  for (const auto& r : soup.regions)
+    regions.push_back({r.at.x, r.at.y, r.at.z, r.attribute, r.max_volume, r.source});
+  j["regions"] = std::move(regions);
+
+  j["is_plc"] = soup.is_plc;
+  j["expects_volume"] = soup.expects_volume;
+  j["keeps_isolated_points"] = soup.keeps_isolated_points;
+  j["reference_volume"] = soup.reference_volume;
+  j["notes"] = soup.notes;
+  j["format"] = soup.format;
+  return j;
+}
+
+std::vector<Point3> xyz_points(const json& j) {
+  auto xyz = j.get<std::vector<double>>();
+  if (xyz.size() % 3 != 0) throw std::runtime_error("point array not a multiple of 3");
+  std::vector<Point3> out(xyz.size() / 3);
+  for (std::size_t i = 0; i < out.size(); ++i)
+    out[i] = {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
+  return out;
+}
+
+SurfaceSoup soup_from_json(const json& j, const std::string& path) {
+  SurfaceSoup soup;
+  soup.file = path;
+  soup.format = j.at("format").get<std::string>();
+  soup.points = xyz_points(j.at("points"));
+  soup.point_markers = j.at("point_markers").get<std::vector<std::uint32_t>>();
+
+  auto poly_loops = j.at("poly_loops").get<std::vector<std::uint32_t>>();
+  auto loop_sizes = j.at("loop_sizes").get<std::vector<std::uint32_t>>();
+  auto loop_points = j.at("loop_points").get<std::vector<std::uint32_t>>();
+  auto poly_holes = j.at("poly_holes").get<std::vector<std::uint32_t>>();
+  auto hole_points = xyz_points(j.at("hole_points"));
+  auto markers = j.at("poly_marker").get<std::vector<std::int32_t>>();
+  auto sources = j.at("poly_source").get<std::vector<std::int32_t>>();
+  auto lines = j.at("poly_line").get<std::vector<long>>();
+  const std::size_t np = poly_loops.size();
+  if (markers.size() != np || sources.size() != np || lines.size() != np || poly_holes.size() != np)
+    throw std::runtime_error("polygon arrays of different lengths");
+  std::size_t li = 0, pi = 0, hi = 0;
+  soup.polygons.resize(np);
+  for (std::size_t i = 0; i < np; ++i) {
+    SoupPolygon& poly = soup.polygons[i];
+    for (std::uint32_t l = 0; l < poly_loops[i]; ++l, ++li) {
+      if (li >= loop_sizes.size() || pi + loop_sizes[li] > loop_points.size())
+        throw std::runtime_error("loop arrays too short");
+      poly.loops.emplace_back(loop_points.begin() + pi, loop_points.begin() + pi + loop_sizes[li]);
+      pi += loop_sizes[li];
+    }
+    if (hi + poly_holes[i] > hole_points.size()) throw std::runtime_error("hole array too short");
+    poly.hole_points.assign(hole_points.begin() + hi, hole_points.begin() + hi + poly_holes[i]);
+    hi += poly_holes[i];
+    poly.marker = markers[i];
+    poly.source = sources[i];
+    poly.line = lines[i];
+  }
+
+  auto curve_sizes = j.at("curve_sizes").get<std::vector<std::uint32_t>>();
+  auto curve_points = j.at("curve_points").get<std::vector<std::uint32_t>>();
+  auto curve_sources = j.at("curve_source").get<std::vector<std::int32_t>>();
+  if (curve_sources.size() != curve_sizes.size())
+    throw std::runtime_error("curve arrays of different lengths");
+  std::size_t ci = 0;
+  for (std::size_t i = 0; i < curve_sizes.size(); ++i) {
+    if (ci + curve_sizes[i] > curve_points.size()) throw std::runtime_error("curve array short");
+    SoupCurve c;
+    c.points.assign(curve_points.begin() + ci, curve_points.begin() + ci + curve_sizes[i]);
+    ci += curve_sizes[i];
+    c.source = curve_sources[i];
+    soup.curves.push_back(std::move(c));
+  }
+
+  for (const auto& s : j.at("sources")) {
+    Source src;
+    src.kind = static_cast<SourceKind>(s.at(0).get<int>());
+    src.id = s.at(1).get<std::int64_t>();
+    src.name = s.at(2).get<std::string>();
+    src.solids = s.at(3).get<std::vector<std::int64_t>>();
+    soup.sources.push_back(std::move(src));
+  }
+  soup.holes = xyz_points(j.at("holes"));
+  for (const auto& r : j.at("regions")) {
+    RegionSeed seed;
+    seed.at = {r.at(0).get<double>(), r.at(1).get<double>(), r.at(2).get<double>()};
+    seed.attribute = r.at(3).get<double>();
+    seed.max_volume = r.at(4).get<double>();
+    seed.source = r.at(5).get<std::int32_t>();
+    soup.regions.push_back(seed);
+  }
+  soup.is_plc = j.at("is_plc").get<bool>();
+  soup.expects_volume = j.at("expects_volume").get<bool>();
+  soup.keeps_isolated_points = j.at("keeps_isolated_points").get<bool>();
+  soup.reference_volume = j.at("reference_volume").get<double>();
+  soup.notes = j.at("notes").get<std::vector<std::string>>();
+  return soup;
+}
+
+bool write_all(int fd, const std::uint8_t* data, std::size_t size) {
+  while (size > 0) {
+    ssize_t n = ::write(fd, data, size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+/// The child's whole life: read, tessellate, build, send, exit. Never returns.
+[[noreturn]] void child_main(int fd, const std::string& path, CadFormat format,
+                             const ReadOptions& options) {
+  ::signal(SIGPIPE, SIG_IGN); // a parent gone away is seen as a write error
+  // Some OpenCASCADE readers print to stdout; collarmesh's stdout belongs to its user.
+  int devnull = ::open("/dev/null", O_WRONLY);
+  if (devnull >= 0) {
+    ::dup2(devnull, STDOUT_FILENO);
+    ::close(devnull);
+  }
+  json result;
+  std::string stage = "starting";
+  try {
+    // OpenCASCADE's messages go nowhere (stdout is closed above) but into `failure_messages`.
+    Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));
+    failure_messages = new FailureMessages();
+    Message::DefaultMessenger()->AddPrinter(failure_messages);
+    SurfaceSoup soup = build_soup(path, format, options, stage);
+    result = {{"ok", true}, {"soup", soup_to_json(soup)}};
+  } catch (const ChildError& e) {
+    result = {{"ok", false}, {"kind", kind_name(e.kind)}, {"message", e.message}, {"line", e.line}};
+  } catch (const Standard_Failure& e) {
+    const char* what = e.GetMessageString();
+    result = {{"ok", false},
+              {"kind", "unreadable"},
+              {"message",
+               fmt::format("OpenCASCADE failed while {}: {}{}{}", stage, e.DynamicType()->Name(),
+                           what && *what ? std::string(": ") + what : "", occt_words())}};
+  } catch (const std::bad_alloc&) {
+    result = {{"ok", false},
+              {"kind", "unreadable"},
+              {"message", fmt::format("out of memory while {}", stage)}};
+  } catch (const std::exception& e) {
+    result = {{"ok", false},
+              {"kind", "unreadable"},
+              {"message", fmt::format("error while {}: {}", stage, e.what())}};
+  } catch (...) {
+    result = {{"ok", false},
+              {"kind", "unreadable"},
+              {"message", fmt::format("unknown exception while {}", stage)}};
+  }
+  int code = 0;
+  try {
+    std::vector<std::uint8_t> bytes = json::to_cbor(result);
+    if (!write_all(fd, bytes.data(), bytes.size())) code = 2;
+  } catch (...) {
+    code = 3;
+  }
+  ::close(fd);
+  ::_exit(code);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The parent: fork, wait, translate.
+// ---------------------------------------------------------------------------------------------
+
+/// Owns the child until it is reaped: a parent leaving early (exception, timeout) kills it.
+class Child {
+public:
+  explicit Child(pid_t pid) : pid_(pid) {}
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  ~Child() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      int status;
+      while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+      }
+    }
+  }
+  /// Waits for the child; false if it cannot be waited for (SIGCHLD ignored: no status).
+  bool wait(int& status) {
+    pid_t r;
+    while ((r = ::waitpid(pid_, &status, 0)) < 0 && errno == EINTR) {
+    }
+    pid_ = 0;
+    return r > 0;
+  }
+
+private:
+  pid_t pid_;
+};
+
+class Fd {
+public:
+  explicit Fd(int fd = -1) : fd_(fd) {}
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  ~Fd() { reset(); }
+  int get() const { return fd_; }
+  void reset() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+
+private:
+  int fd_;
+};
+
+void check_input_file(const std::string& path) {
+  Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  if (fd.get() < 0)
+    throw InputError(ErrorKind::unreadable, path, 0,
+                     fmt::format("cannot open file for reading ({})", std::strerror(errno)));
+  struct stat st {};
+  if (::fstat(fd.get(), &st) != 0)
+    throw InputError(ErrorKind::unreadable, path, 0,
+                     fmt::format("cannot stat the file ({})", std::strerror(errno)));
+  if (S_ISDIR(st.st_mode))
+    throw InputError(ErrorKind::unreadable, path, 0, "is a directory, not a file");
+  if (S_ISREG(st.st_mode) && st.st_size == 0)
+    throw InputError(ErrorKind::malformed, path, 0, "the file is empty");
+}
+
+} // namespace
+
+SurfaceSoup read_cad(const std::string& path, const ReadOptions& options) {
+  CadFormat format;
+  if (!cad_format_of(path, format))
+    throw InputError(ErrorKind::unreadable, path, 0,
+                     "not a CAD file extension (.step, .stp, .iges, .igs, .brep, .brp)");
+  if (!(options.deflection > 0) && !(options.relative_deflection > 0))
+    throw std::invalid_argument("read_cad: deflection or relative_deflection must be positive");
+  if (!(options.angular_deflection > 0))
+    throw std::invalid_argument("read_cad: angular_deflection must be positive");
+  check_input_file(path);
+
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0)
+    throw std::runtime_error(fmt::format("read_cad: pipe: {}", std::strerror(errno)));
+  Fd read_end(fds[0]), write_end(fds[1]);
+  std::fflush(nullptr); // the child must not inherit unflushed output and write it twice
+  std::cout.flush();
+  pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(fmt::format("read_cad: fork: {}", std::strerror(errno)));
+  if (pid == 0) {
+    ::close(fds[0]);
+    child_main(fds[1], path, format, options);
+  }
+  Child child(pid);
+  write_end.reset();
+
+  // Read everything the child sends before waiting for it: a large soup fills the pipe.
+  std::vector<std::uint8_t> bytes;
+  const bool timed = options.cad_timeout_seconds > 0;
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(timed ? options.cad_timeout_seconds : 0));
+  std::vector<std::uint8_t> chunk(1 << 16);
+  for (;;) {
+    int wait_ms = -1;
+    if (timed) {
+      auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                      deadline - std::chrono::steady_clock::now())
+                      .count();
+      if (left <= 0)
+        throw InputError(ErrorKind::unreadable, path, 0,
+                         fmt::format("OpenCASCADE's reader did not finish in {:g} s",
+                                     options.cad_timeout_seconds));
+      wait_ms = static_cast<int>(std::min<long long>(left, 1000));
+    }
+    pollfd pfd{read_end.get(), POLLIN, 0};
+    int r = ::poll(&pfd, 1, wait_ms);
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(fmt::format("read_cad: poll: {}", std::strerror(errno)));
+    }
+    if (r == 0) continue;
+    ssize_t n = ::read(read_end.get(), chunk.data(), chunk.size());
+    if (n < 0) {
+      if (errno == EINTR || errno == EAGAIN) continue;
+      throw std::runtime_error(fmt::format("read_cad: read: {}", std::strerror(errno)));
+    }
+    if (n == 0) break; // the child closed its end: it has exited or is exiting
+    bytes.insert(bytes.end(), chunk.begin(), chunk.begin() + n);
+  }
+  read_end.reset();
+
+  int status = 0;
+  const bool have_status = child.wait(status);
+  if (have_status && WIFSIGNALED(status)) {
+    int sig = WTERMSIG(status);
+    const char* name = ::strsignal(sig);
+    throw InputError(ErrorKind::unreadable, path, 0,
+                     fmt::format("OpenCASCADE's reader crashed (signal {}: {}) while reading "
+                                 "this file",
+                                 sig, name ? name : "unknown"));
+  }
+  json result;
+  try {
+    result = json::from_cbor(bytes);
+  } catch (const json::exception&) {
+    throw InputError(ErrorKind::unreadable, path, 0,
+                     fmt::format("OpenCASCADE's reader ended without a result (exit status {})",
+                                 have_status && WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+  }
+  try {
+    if (!result.at("ok").get<bool>())
+      throw InputError(kind_of(result.at("kind").get<std::string>()), path,
+                       result.value("line", 0L), result.at("message").get<std::string>());
+    return soup_from_json(result.at("soup"), path);
+  } catch (const json::exception& e) {
+    throw std::runtime_error(
+        fmt::format("read_cad: bad result from the reader process: {}", e.what()));
+  }
+}
+
+} // namespace collarmesh::importers
