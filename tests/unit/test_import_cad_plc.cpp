@@ -83,3 +83,18 @@ INSTANTIATE_TEST_SUITE_P(Corpus, CadPart,
                          ::testing::Values("bug3883_xr2-ct-214_bolt.stp", "bug3883_xr2-ct-214_nut.stp",
                                            "bug3883_xr2-ct-214_rod.stp", "bug3883_xr2-ct-214_l-bracket.stp",
                                            "bug3883_xr2-ct-214_plate.stp"));
+
+TEST(CadAssembly, EighteenSolidsShareTheirContactsAndValidate) {
+  // trj2_as1: blocks and bolts that touch; the bolt heads' discs touch the blocks' face edges,
+  // so those faces have holes touching their outer boundary.
+  COLLARMESH_CORPUS_OR_SKIP(path, "step/trj2_as1-ug-214.stp");
+  const auto soup = importers::read_cad(path, {});
+  const auto a = analyze(soup);
+  ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  EXPECT_EQ(a.plc().regions.size(), 18u);
+  std::size_t with_holes = 0;
+  for (const auto& f : a.plc().facets) with_holes += !f.holes.empty();
+  EXPECT_GT(with_holes, 0u);
+  // The union's volume: faces between two solids bound it on neither side.
+  EXPECT_NEAR(importers::enclosed_volume(a.plc(), a.tri) / soup.reference_volume, 1.0, 0.01);
+}
