@@ -63,6 +63,11 @@ target_link_libraries(collarmesh_importers
   PUBLIC collarmesh_core collarmesh_read_text collarmesh_read_surface collarmesh_read_cad
   PRIVATE CGAL::CGAL fmt::fmt)
 
+# --- engine/delaunay: the live Delaunay tetrahedralization, the one user of CGAL's Triangulation_3
+add_library(collarmesh_delaunay STATIC engine/delaunay/delaunay.cpp)
+target_include_directories(collarmesh_delaunay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine/include)
+target_link_libraries(collarmesh_delaunay PUBLIC collarmesh_core PRIVATE CGAL::CGAL)
+
 # --- exporters -------------------------------------------------------------------------------
 add_library(collarmesh_exporters STATIC exporters/poly_writer.cpp)
 target_include_directories(collarmesh_exporters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/exporters)

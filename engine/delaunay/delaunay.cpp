@@ -1,0 +1,447 @@
+// Delaunay layer: CGAL's Delaunay_triangulation_3 behind collarmesh::delaunay::Delaunay.
+//
+// The geometric traits are CGAL's exact-predicate, inexact-construction kernel with the
+// predicates the triangulation calls wrapped so that they count their calls (the work counter
+// of issue 3). A kernel type other than Epick itself also turns off CGAL's structural filtering
+// of locate (an inexact walk first, then an exact one): every walk step is then a counted, exact
+// orientation test, and the counts say how far the walks go.
+#include "collarmesh/delaunay.hpp"
+
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Delaunay_triangulation_cell_base_3.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Spatial_sort_traits_adapter_3.h>
+#include <CGAL/Triangulation_cell_base_with_info_3.h>
+#include <CGAL/Triangulation_data_structure_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <CGAL/property_map.h>
+#include <CGAL/spatial_sort.h>
+
+#include <algorithm>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+
+namespace collarmesh::delaunay {
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+// A predicate of K that counts its calls in `*count` (no counting when count is null, as in
+// a default-constructed functor).
+template <class F> class Counted : public F {
+public:
+  Counted() = default;
+  Counted(const F& f, std::uint64_t* count) : F(f), count_(count) {}
+  template <class... A> decltype(auto) operator()(const A&... a) const {
+    if (count_ != nullptr) ++*count_;
+    return F::operator()(a...);
+  }
+
+private:
+  std::uint64_t* count_ = nullptr;
+};
+
+// K, with the predicates Delaunay_triangulation_3 uses counted.
+struct Traits : K {
+  std::uint64_t* count = nullptr;
+
+  using Orientation_3 = Counted<K::Orientation_3>;
+  using Coplanar_orientation_3 = Counted<K::Coplanar_orientation_3>;
+  using Side_of_oriented_sphere_3 = Counted<K::Side_of_oriented_sphere_3>;
+  using Coplanar_side_of_bounded_circle_3 = Counted<K::Coplanar_side_of_bounded_circle_3>;
+  using Compare_distance_3 = Counted<K::Compare_distance_3>;
+  using Compare_xyz_3 = Counted<K::Compare_xyz_3>;
+  using Equal_3 = Counted<K::Equal_3>;
+
+  Orientation_3 orientation_3_object() const { return {K::orientation_3_object(), count}; }
+  Coplanar_orientation_3 coplanar_orientation_3_object() const {
+    return {K::coplanar_orientation_3_object(), count};
+  }
+  Side_of_oriented_sphere_3 side_of_oriented_sphere_3_object() const {
+    return {K::side_of_oriented_sphere_3_object(), count};
+  }
+  Coplanar_side_of_bounded_circle_3 coplanar_side_of_bounded_circle_3_object() const {
+    return {K::coplanar_side_of_bounded_circle_3_object(), count};
+  }
+  Compare_distance_3 compare_distance_3_object() const {
+    return {K::compare_distance_3_object(), count};
+  }
+  Compare_xyz_3 compare_xyz_3_object() const { return {K::compare_xyz_3_object(), count}; }
+  Equal_3 equal_3_object() const { return {K::equal_3_object(), count}; }
+};
+
+// Stored in CGAL's vertices and cells. A vertex's id is `none` until the layer numbers it.
+struct VertexData {
+  VertexId id = none;
+};
+struct CellData {
+  std::uint32_t tag = 0;
+};
+
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<VertexData, Traits>;
+using Cb =
+    CGAL::Triangulation_cell_base_with_info_3<CellData, Traits,
+                                              CGAL::Delaunay_triangulation_cell_base_3<Traits>>;
+using Tds = CGAL::Triangulation_data_structure_3<Vb, Cb>;
+// Fast_location: CGAL's location hierarchy, used when a query has no hint.
+using Dt = CGAL::Delaunay_triangulation_3<Traits, Tds, CGAL::Fast_location>;
+using VertexHandle = Dt::Vertex_handle;
+using CellHandle = Dt::Cell_handle;
+
+K::Point_3 to_cgal(const Point3& p) {
+  return {p.x, p.y, p.z};
+}
+
+void check_point(const Point3& p) {
+  if (!is_finite(p))
+    throw std::invalid_argument("collarmesh::delaunay: a point with a non-finite coordinate");
+}
+
+} // namespace
+
+struct Delaunay::Impl {
+  std::uint64_t predicates = 0; // before dt: its traits point here
+  std::uint64_t visits = 0;
+  Dt dt;
+  std::vector<VertexHandle> handles; // id -> CGAL vertex (level 0 of the hierarchy)
+  std::vector<Point3> points;
+  std::vector<VertexInfo> infos;
+
+  Impl() : dt(make_traits(&predicates)) {}
+
+  static Traits make_traits(std::uint64_t* count) {
+    Traits t;
+    t.count = count;
+    return t;
+  }
+
+  VertexHandle handle(VertexId v) const {
+    if (v >= handles.size())
+      throw std::out_of_range("collarmesh::delaunay: no vertex " + std::to_string(v));
+    return handles[v];
+  }
+
+  // Where a walk starts: the hint's cell, or no cell (CGAL's hierarchy) without a hint.
+  CellHandle start(VertexId hint) const {
+    if (hint == none) return CellHandle();
+    return handle(hint)->cell();
+  }
+
+  // Gives the new CGAL vertex `h` the next id.
+  VertexId number(VertexHandle h, const Point3& p, const VertexInfo& info) {
+    const auto id = static_cast<VertexId>(handles.size());
+    if (id == none) throw std::length_error("collarmesh::delaunay: too many vertices");
+    h->info().id = id;
+    handles.push_back(h);
+    points.push_back(p);
+    infos.push_back(info);
+    return id;
+  }
+
+  // Inserts p (walking from `start`); the vertex and whether it is new. New vertices have id
+  // `none` until numbered.
+  std::pair<VertexHandle, bool> insert(const K::Point_3& p, CellHandle start) {
+    Dt::Locate_type lt;
+    int li = 0, lj = 0;
+    const CellHandle c = dt.locate(p, lt, li, lj, start);
+    if (lt == Dt::VERTEX) return {c->vertex(li), false};
+    return {dt.insert(p, lt, c, li, lj), true};
+  }
+
+  // The cells incident to h (all of them, infinite included); dimension 3 only.
+  std::vector<CellHandle> star(VertexHandle h) const {
+    std::vector<CellHandle> cells;
+    dt.incident_cells(h, std::back_inserter(cells));
+    return cells;
+  }
+
+  CellVertices vertices_of(CellHandle c) const {
+    return {c->vertex(0)->info().id, c->vertex(1)->info().id, c->vertex(2)->info().id,
+            c->vertex(3)->info().id};
+  }
+
+  // The cell with these four vertices, or a null handle.
+  CellHandle find_cell(const CellVertices& v) const {
+    const VertexHandle a = handle(v[0]), b = handle(v[1]), c = handle(v[2]), d = handle(v[3]);
+    if (dt.dimension() < 3) return CellHandle();
+    if (a == b || a == c || a == d || b == c || b == d || c == d) return CellHandle();
+    CellHandle cell;
+    int i = 0, j = 0, k = 0, l = 0;
+    if (!dt.is_cell(a, b, c, d, cell, i, j, k, l)) return CellHandle();
+    return cell;
+  }
+};
+
+Delaunay::Delaunay() : impl_(std::make_unique<Impl>()) {}
+Delaunay::~Delaunay() = default;
+Delaunay::Delaunay(Delaunay&&) noexcept = default;
+Delaunay& Delaunay::operator=(Delaunay&&) noexcept = default;
+
+// --- insertion -------------------------------------------------------------------------------
+
+Insertion Delaunay::insert(const Point3& p, const VertexInfo& info, VertexId hint) {
+  check_point(p);
+  Impl& I = *impl_;
+  const auto [h, inserted] = I.insert(to_cgal(p), I.start(hint));
+  if (!inserted) return {h->info().id, false};
+  return {I.number(h, p, info), true};
+}
+
+std::vector<VertexId> Delaunay::insert_many(const std::vector<Point3>& points,
+                                            const std::vector<VertexInfo>& infos) {
+  if (infos.size() != points.size())
+    throw std::invalid_argument("collarmesh::delaunay: insert_many needs one info per point");
+  for (const auto& p : points)
+    check_point(p);
+  Impl& I = *impl_;
+
+  std::vector<K::Point_3> cgal_points;
+  cgal_points.reserve(points.size());
+  for (const auto& p : points)
+    cgal_points.push_back(to_cgal(p));
+  std::vector<std::size_t> order(points.size());
+  for (std::size_t i = 0; i < order.size(); ++i)
+    order[i] = i;
+  using SortTraits =
+      CGAL::Spatial_sort_traits_adapter_3<K, CGAL::Pointer_property_map<K::Point_3>::const_type>;
+  CGAL::spatial_sort(order.begin(), order.end(),
+                     SortTraits(CGAL::make_property_map(std::as_const(cgal_points))));
+
+  // Insert in the sorted order, each point located from the previous one; number afterwards,
+  // in the order of `points`.
+  std::vector<VertexHandle> at(points.size());
+  CellHandle previous;
+  for (std::size_t i : order) {
+    at[i] = I.insert(cgal_points[i], previous).first;
+    previous = at[i]->cell();
+  }
+  std::vector<VertexId> ids(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    ids[i] = at[i]->info().id;
+    if (ids[i] == none) ids[i] = I.number(at[i], points[i], infos[i]);
+  }
+  return ids;
+}
+
+// --- vertices --------------------------------------------------------------------------------
+
+std::size_t Delaunay::size() const {
+  return impl_->handles.size();
+}
+
+int Delaunay::dimension() const {
+  return impl_->dt.dimension();
+}
+
+const Point3& Delaunay::point(VertexId v) const {
+  impl_->handle(v);
+  return impl_->points[v];
+}
+
+const VertexInfo& Delaunay::info(VertexId v) const {
+  impl_->handle(v);
+  return impl_->infos[v];
+}
+
+void Delaunay::set_info(VertexId v, const VertexInfo& info) {
+  impl_->handle(v);
+  impl_->infos[v] = info;
+}
+
+std::optional<VertexId> Delaunay::find(const Point3& p, VertexId hint) const {
+  check_point(p);
+  Impl& I = *impl_;
+  if (I.handles.empty()) return std::nullopt;
+  const std::uint64_t before = I.predicates;
+  Dt::Locate_type lt;
+  int li = 0, lj = 0;
+  const CellHandle c = I.dt.locate(to_cgal(p), lt, li, lj, I.start(hint));
+  I.visits += I.predicates - before;
+  if (lt != Dt::VERTEX) return std::nullopt;
+  return c->vertex(li)->info().id;
+}
+
+// --- adjacency -------------------------------------------------------------------------------
+
+std::vector<VertexId> Delaunay::neighbours(VertexId v) const {
+  Impl& I = *impl_;
+  const VertexHandle h = I.handle(v);
+  std::vector<VertexId> out;
+  if (I.dt.dimension() == 3) {
+    const auto cells = I.star(h);
+    I.visits += cells.size();
+    for (const CellHandle& c : cells)
+      for (int k = 0; k < 4; ++k) {
+        const VertexHandle w = c->vertex(k);
+        if (w != h && !I.dt.is_infinite(w)) out.push_back(w->info().id);
+      }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
+  if (I.dt.dimension() < 1) return out;
+  std::vector<VertexHandle> adjacent;
+  I.dt.adjacent_vertices(h, std::back_inserter(adjacent));
+  I.visits += adjacent.size();
+  for (const VertexHandle& w : adjacent)
+    if (!I.dt.is_infinite(w)) out.push_back(w->info().id);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool Delaunay::is_edge(VertexId a, VertexId b) const {
+  Impl& I = *impl_;
+  const VertexHandle ha = I.handle(a), hb = I.handle(b);
+  if (a == b || I.dt.dimension() < 1) return false;
+  if (I.dt.dimension() == 3) {
+    const auto cells = I.star(ha);
+    I.visits += cells.size();
+    return std::any_of(cells.begin(), cells.end(),
+                       [&](const CellHandle& c) { return c->has_vertex(hb); });
+  }
+  // CGAL's is_edge finds no edge in dimension 1: look among the adjacent vertices.
+  std::vector<VertexHandle> adjacent;
+  I.dt.adjacent_vertices(ha, std::back_inserter(adjacent));
+  I.visits += adjacent.size();
+  return std::find(adjacent.begin(), adjacent.end(), hb) != adjacent.end();
+}
+
+std::vector<CellVertices> Delaunay::incident_cells(VertexId v) const {
+  Impl& I = *impl_;
+  const VertexHandle h = I.handle(v);
+  std::vector<CellVertices> out;
+  if (I.dt.dimension() < 3) return out;
+  const auto cells = I.star(h);
+  I.visits += cells.size();
+  for (const CellHandle& c : cells)
+    if (!I.dt.is_infinite(c)) out.push_back(I.vertices_of(c));
+  return out;
+}
+
+// --- proximity and conflicts -----------------------------------------------------------------
+
+VertexId Delaunay::nearest_vertex(const Point3& p, VertexId hint) const {
+  check_point(p);
+  Impl& I = *impl_;
+  if (I.handles.empty()) return none;
+  const std::uint64_t before = I.predicates;
+  const VertexHandle h = I.dt.nearest_vertex(to_cgal(p), I.start(hint));
+  I.visits += I.predicates - before;
+  return h->info().id;
+}
+
+ConflictZone Delaunay::conflict_zone(const Point3& p, VertexId hint) const {
+  check_point(p);
+  Impl& I = *impl_;
+  ConflictZone zone;
+  if (I.handles.empty()) return zone;
+  const std::uint64_t before = I.predicates;
+  const K::Point_3 q = to_cgal(p);
+  Dt::Locate_type lt;
+  int li = 0, lj = 0;
+  const CellHandle c = I.dt.locate(q, lt, li, lj, I.start(hint));
+  if (lt == Dt::VERTEX) {
+    I.visits += I.predicates - before;
+    return zone;
+  }
+  if (I.dt.dimension() < 3) {
+    I.visits += I.predicates - before + I.handles.size();
+    zone.vertices.resize(I.handles.size());
+    for (VertexId v = 0; v < zone.vertices.size(); ++v)
+      zone.vertices[v] = v;
+    return zone;
+  }
+  // In dimension 3, `c` contains q (or, outside the hull, is an infinite cell whose facet q
+  // sees): it is in conflict, as find_conflicts needs.
+  std::vector<Dt::Facet> boundary;
+  std::vector<CellHandle> cells;
+  I.dt.find_conflicts(q, c, std::back_inserter(boundary), std::back_inserter(cells));
+  I.visits += I.predicates - before;
+  for (const CellHandle& cell : cells) {
+    if (I.dt.is_infinite(cell))
+      ++zone.infinite_cells;
+    else
+      ++zone.finite_cells;
+  }
+  for (const Dt::Facet& f : boundary)
+    for (int k = 1; k < 4; ++k) {
+      const VertexHandle w = f.first->vertex((f.second + k) & 3);
+      if (!I.dt.is_infinite(w)) zone.vertices.push_back(w->info().id);
+    }
+  std::sort(zone.vertices.begin(), zone.vertices.end());
+  zone.vertices.erase(std::unique(zone.vertices.begin(), zone.vertices.end()), zone.vertices.end());
+  return zone;
+}
+
+std::vector<VertexId> Delaunay::conflict_vertices(const Point3& p, VertexId hint) const {
+  return conflict_zone(p, hint).vertices;
+}
+
+std::size_t Delaunay::conflict_cells(const Point3& p, VertexId hint) const {
+  return conflict_zone(p, hint).finite_cells;
+}
+
+// --- cells and their tags --------------------------------------------------------------------
+
+std::size_t Delaunay::number_of_cells() const {
+  return impl_->dt.dimension() == 3 ? impl_->dt.number_of_finite_cells() : 0;
+}
+
+std::vector<CellVertices> Delaunay::cells() const {
+  const Impl& I = *impl_;
+  std::vector<CellVertices> out;
+  if (I.dt.dimension() < 3) return out;
+  out.reserve(I.dt.number_of_finite_cells());
+  for (const CellHandle c : I.dt.finite_cell_handles())
+    out.push_back(I.vertices_of(c));
+  return out;
+}
+
+void Delaunay::for_each_cell(
+    const std::function<void(const CellVertices&, std::uint32_t& tag)>& f) {
+  Impl& I = *impl_;
+  if (I.dt.dimension() < 3) return;
+  for (const CellHandle c : I.dt.finite_cell_handles())
+    f(I.vertices_of(c), c->info().tag);
+}
+
+std::optional<std::uint32_t> Delaunay::cell_tag(const CellVertices& c) const {
+  const CellHandle cell = impl_->find_cell(c);
+  if (cell == CellHandle()) return std::nullopt;
+  return cell->info().tag;
+}
+
+bool Delaunay::set_cell_tag(const CellVertices& c, std::uint32_t tag) {
+  const CellHandle cell = impl_->find_cell(c);
+  if (cell == CellHandle()) return false;
+  cell->info().tag = tag;
+  return true;
+}
+
+// --- work counters and checks ----------------------------------------------------------------
+
+std::uint64_t Delaunay::visits() const {
+  return impl_->visits;
+}
+
+std::uint64_t Delaunay::predicate_calls() const {
+  return impl_->predicates;
+}
+
+void Delaunay::reset_counters() {
+  impl_->visits = 0;
+  impl_->predicates = 0;
+}
+
+bool Delaunay::is_valid(bool verbose) const {
+  const Impl& I = *impl_;
+  if (!I.dt.is_valid(verbose)) return false;
+  if (I.dt.number_of_vertices() != I.handles.size()) return false;
+  for (VertexId v = 0; v < I.handles.size(); ++v)
+    if (I.handles[v]->info().id != v) return false;
+  return true;
+}
+
+} // namespace collarmesh::delaunay
