@@ -68,6 +68,11 @@ add_library(collarmesh_delaunay STATIC engine/delaunay/delaunay.cpp)
 target_include_directories(collarmesh_delaunay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine/include)
 target_link_libraries(collarmesh_delaunay PUBLIC collarmesh_core PRIVATE CGAL::CGAL)
 
+# --- groom stage (engine/groom): Theorem 4.2 ------------------------------------------------
+add_library(collarmesh_groom STATIC engine/groom/parameters.cpp)
+target_include_directories(collarmesh_groom PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine/include)
+target_link_libraries(collarmesh_groom PUBLIC collarmesh_core collarmesh_delaunay PRIVATE fmt::fmt)
+
 # --- exporters -------------------------------------------------------------------------------
 add_library(collarmesh_exporters STATIC exporters/poly_writer.cpp)
 target_include_directories(collarmesh_exporters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/exporters)

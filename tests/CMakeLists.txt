@@ -43,4 +43,7 @@ set_tests_properties(e2e_corpus_inspect PROPERTIES TIMEOUT 1800 SKIP_RETURN_CODE
 collarmesh_unit_test(test_import_cad_plc collarmesh_importers TKernel TKMath TKBRep TKG3d TKGeomBase
                      TKGeomAlgo TKTopAlgo TKXSBase TKSTEP)
 target_include_directories(test_import_cad_plc SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+
+# Engine stages.
 collarmesh_unit_test(test_delaunay collarmesh_delaunay)
+collarmesh_unit_test(test_groom_parameters collarmesh_groom)
