@@ -15,6 +15,13 @@
 // free edge; in STEP, its shell no OPEN_SHELL), else the file is refused. Solids that touch are
 // fused so that they share their contact faces; a face's Source::name is its surface type
 // ("plane", "cylinder", "bspline", ...) and Source::solids the solids it bounds.
+//
+// Healing: a face that BRepMesh cannot triangulate whole, because it is narrower than its edges'
+// tolerance (as a whole, or where two of its edges run within that tolerance of each other from
+// a common vertex), has no width there within the precision of the B-rep. That part is removed
+// as a strip face (ShapeFix_FixSmallFace), so that its neighbours meet directly, and the
+// healed shape is tessellated anew; a note says which faces. The healed shape is kept only if its solids stay
+// closed and keep their volume (1%). Other faces and files are read as they are.
 #include "readers.hpp"
 
 #include "collarmesh/errors.hpp"
@@ -25,6 +32,7 @@
 #include <BRepAdaptor_Surface.hxx>
 #include <BRepAlgoAPI_BuilderAlgo.hxx>
 #include <BRepBndLib.hxx>
+#include <BRepCheck_Analyzer.hxx>
 #include <BRepClass3d_SolidClassifier.hxx>
 #include <BRepGProp.hxx>
 #include <BRepMesh_IncrementalMesh.hxx>
@@ -34,7 +42,11 @@
 #include <BRep_Builder.hxx>
 #include <BRep_Tool.hxx>
 #include <Bnd_Box.hxx>
+#include <Extrema_ExtPC.hxx>
+#include <GCPnts_AbscissaPoint.hxx>
 #include <GProp_GProps.hxx>
+#include <Geom2d_Curve.hxx>
+#include <Geom_Line.hxx>
 #include <IGESControl_Reader.hxx>
 #include <IMeshData_Status.hxx>
 #include <Interface_Check.hxx>
@@ -49,6 +61,10 @@
 #include <Poly_Triangulation.hxx>
 #include <Precision.hxx>
 #include <STEPControl_Reader.hxx>
+#include <ShapeAnalysis_CheckSmallFace.hxx>
+#include <ShapeBuild_ReShape.hxx>
+#include <ShapeFix_Edge.hxx>
+#include <ShapeFix_FixSmallFace.hxx>
 #include <Standard_Failure.hxx>
 #include <TCollection_AsciiString.hxx>
 #include <TCollection_HAsciiString.hxx>
@@ -57,6 +73,7 @@
 #include <TopTools_IndexedDataMapOfShapeListOfShape.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
 #include <TopTools_ListOfShape.hxx>
+#include <TopTools_MapOfShape.hxx>
 #include <TopoDS.hxx>
 #include <TopoDS_Compound.hxx>
 #include <TopoDS_Edge.hxx>
@@ -95,11 +112,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
-#include <limits>
 #include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace collarmesh::importers {
@@ -626,6 +643,513 @@ TopoDS_Shape fuse_touching_solids(const TopoDS_Shape& shape, SurfaceSoup& soup) 
   return fused;
 }
 
+// --- healing of faces narrower than their edges' tolerance ----------------------------------
+//
+// A B-rep edge is exact only to its tolerance. Where two edges of a face run within that
+// tolerance of each other, the face has, within the precision of the B-rep, no width: BRepMesh
+// cannot triangulate it there (it leaves boundary nodes of such faces out of their triangles),
+// and the edges' discretizations, taken from the neighbouring faces, may cross in the face's
+// parameter plane, so that any triangles between them cross the neighbours. Such a part of a
+// face is removed: cut off the face along a short edge across it, it is a strip face
+// (ShapeAnalysis_CheckSmallFace: two long edges within the tolerance of each other, the others
+// shorter than it), which ShapeFix_FixSmallFace's strip-face tools replace by one edge shared by
+// the neighbours of its two long edges. The neighbours then meet directly where the face had no
+// width. Only faces that BRepMesh could not triangulate whole are healed, and the result is kept
+// only if the solids stay closed and keep their volume.
+
+/// Distance from `p` to the curve of an edge within its range, and the parameter there.
+double distance_to_curve(const BRepAdaptor_Curve& curve, const gp_Pnt& p, double& param) {
+  param = curve.FirstParameter();
+  double best = p.Distance(curve.Value(param));
+  const double at_last = p.Distance(curve.Value(curve.LastParameter()));
+  if (at_last < best) {
+    best = at_last;
+    param = curve.LastParameter();
+  }
+  Extrema_ExtPC extrema(p, curve, curve.FirstParameter(), curve.LastParameter());
+  if (extrema.IsDone())
+    for (int k = 1; k <= extrema.NbExt(); ++k) {
+      const double d = std::sqrt(extrema.SquareDistance(k));
+      if (d < best) {
+        best = d;
+        param = extrema.Point(k).Parameter();
+      }
+    }
+  return best;
+}
+
+/// The part of a face along which two of its edges, leaving a common vertex, run within
+/// `tolerance` (the larger of their tolerances) of each other.
+struct NarrowStretch {
+  TopoDS_Face face;
+  TopoDS_Edge e1, e2;
+  TopoDS_Vertex vertex;     ///< the common vertex the stretch starts at
+  double t1 = 0, t2 = 0;    ///< where it ends: on e1, and the nearest point of e2
+  double length = 0;        ///< along e1
+  double tolerance = 0;
+};
+
+/// From their common vertex `v`, how far `e1` runs within `tolerance` of `e2`. False if not at
+/// all, or all along one of them (then the face is a strip face as a whole).
+bool stretch_from(const TopoDS_Edge& e1, const TopoDS_Edge& e2, const TopoDS_Vertex& v,
+                  double tolerance, NarrowStretch& out) {
+  constexpr int samples = 200;
+  BRepAdaptor_Curve c1(e1), c2(e2);
+  TopoDS_Vertex first1, last1, first2, last2;
+  TopExp::Vertices(e1, first1, last1);
+  TopExp::Vertices(e2, first2, last2);
+  const double t_v = v.IsSame(first1) ? c1.FirstParameter() : c1.LastParameter();
+  const double t_far = v.IsSame(first1) ? c1.LastParameter() : c1.FirstParameter();
+  const double far2 = v.IsSame(first2) ? c2.LastParameter() : c2.FirstParameter();
+  double t1 = t_v, t2 = 0;
+  int k = 1;
+  for (; k <= samples; ++k) {
+    const double t = t_v + (t_far - t_v) * k / samples;
+    double param;
+    if (distance_to_curve(c2, c1.Value(t), param) > tolerance) break;
+    t1 = t;
+    t2 = param;
+  }
+  if (k == 1 || k > samples) return false;
+  if (std::fabs(t2 - far2) <= 1e-9 * (1 + std::fabs(far2))) return false;
+  out.e1 = e1;
+  out.e2 = e2;
+  out.vertex = v;
+  out.t1 = t1;
+  out.t2 = t2;
+  out.tolerance = tolerance;
+  out.length = GCPnts_AbscissaPoint::Length(c1, std::min(t_v, t1), std::max(t_v, t1));
+  return true;
+}
+
+/// The longest narrow stretch of a face that is at least `min_ratio` times its tolerance long
+/// (shorter ones are mere corners: two edges meeting at an angle of a few degrees run within
+/// their tolerance of each other for a few tolerances).
+bool longest_narrow_stretch(const TopoDS_Face& face, double min_ratio, NarrowStretch& best) {
+  const TopoDS_Face forward = TopoDS::Face(face.Oriented(TopAbs_FORWARD));
+  std::vector<TopoDS_Edge> candidates;
+  for (TopExp_Explorer ex(forward, TopAbs_EDGE); ex.More(); ex.Next()) {
+    const TopoDS_Edge& e = TopoDS::Edge(ex.Current());
+    if (BRep_Tool::Degenerated(e) || BRep_Tool::IsClosed(e, forward)) continue;
+    TopoDS_Vertex a, b;
+    TopExp::Vertices(e, a, b);
+    if (a.IsNull() || b.IsNull() || a.IsSame(b)) continue;
+    if (std::none_of(candidates.begin(), candidates.end(),
+                     [&](const TopoDS_Edge& o) { return o.IsSame(e); }))
+      candidates.push_back(TopoDS::Edge(e.Oriented(TopAbs_FORWARD)));
+  }
+  bool found = false;
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    for (std::size_t j = 0; j < candidates.size(); ++j) {
+      TopoDS_Vertex v;
+      if (i == j || !TopExp::CommonVertex(candidates[i], candidates[j], v)) continue;
+      const double tolerance =
+          std::max(BRep_Tool::Tolerance(candidates[i]), BRep_Tool::Tolerance(candidates[j]));
+      NarrowStretch s;
+      if (!stretch_from(candidates[i], candidates[j], v, tolerance, s)) continue;
+      if (s.length < min_ratio * tolerance || (found && s.length <= best.length)) continue;
+      best = s;
+      found = true;
+    }
+  best.face = face;
+  return found;
+}
+
+/// A (FORWARD) edge split at parameter `t` by the vertex `at`: its piece at its first vertex and
+/// its piece at its last, sharing its curves (3D and on faces).
+void split_edge(const TopoDS_Edge& edge, double t, const TopoDS_Vertex& at, TopoDS_Edge& first,
+                TopoDS_Edge& second) {
+  BRep_Builder builder;
+  TopoDS_Vertex a, b;
+  TopExp::Vertices(edge, a, b);
+  double f, l;
+  BRep_Tool::Range(edge, f, l);
+  first = TopoDS::Edge(edge.EmptyCopied());
+  builder.Add(first, a.Oriented(TopAbs_FORWARD));
+  builder.Add(first, at.Oriented(TopAbs_REVERSED));
+  builder.Range(first, f, t);
+  second = TopoDS::Edge(edge.EmptyCopied());
+  builder.Add(second, at.Oriented(TopAbs_FORWARD));
+  builder.Add(second, b.Oriented(TopAbs_REVERSED));
+  builder.Range(second, t, l);
+}
+
+/// Cuts a narrow stretch off its face, along a straight edge from the end of the stretch on e1 to
+/// the nearest point of e2: in `context`, the face becomes two, the rest and the sliver (the
+/// stretch), and e1 and e2 (in the neighbouring faces) their two pieces. False, and nothing
+/// recorded, if the cut cannot be made.
+bool cut_off_stretch(const NarrowStretch& s, const Handle(ShapeBuild_ReShape)& context,
+                     TopoDS_Face& sliver) {
+  BRep_Builder builder;
+  const TopoDS_Face forward = TopoDS::Face(s.face.Oriented(TopAbs_FORWARD));
+  const gp_Pnt p = BRepAdaptor_Curve(s.e1).Value(s.t1), q = BRepAdaptor_Curve(s.e2).Value(s.t2);
+  const double length = p.Distance(q);
+  if (!(length > Precision::Confusion())) return false;
+  const double tolerance = s.tolerance;
+
+  // The occurrences of e1 and e2 in the face (in one wire).
+  TopoDS_Wire wire;
+  TopoDS_Edge o1, o2;
+  for (TopoDS_Iterator w(forward); w.More(); w.Next()) {
+    if (w.Value().ShapeType() != TopAbs_WIRE) continue;
+    TopoDS_Edge x1, x2;
+    for (TopoDS_Iterator e(w.Value()); e.More(); e.Next()) {
+      if (e.Value().IsSame(s.e1)) x1 = TopoDS::Edge(e.Value());
+      if (e.Value().IsSame(s.e2)) x2 = TopoDS::Edge(e.Value());
+    }
+    if (!x1.IsNull() && !x2.IsNull()) {
+      wire = TopoDS::Wire(w.Value());
+      o1 = x1;
+      o2 = x2;
+    }
+  }
+  if (wire.IsNull()) return false;
+
+  TopoDS_Vertex vp, vq;
+  builder.MakeVertex(vp, p, BRep_Tool::Tolerance(s.e1));
+  builder.MakeVertex(vq, q, BRep_Tool::Tolerance(s.e2));
+  // The cut: a segment p -> q (shorter than the tolerance), with its curve on the face.
+  TopoDS_Edge cut;
+  builder.MakeEdge(cut, new Geom_Line(p, gp_Dir(gp_Vec(p, q))), tolerance);
+  builder.Add(cut, vp.Oriented(TopAbs_FORWARD));
+  builder.Add(cut, vq.Oriented(TopAbs_REVERSED));
+  builder.Range(cut, 0, length);
+  {
+    ShapeFix_Edge fix;
+    fix.FixAddPCurve(cut, forward, Standard_False, tolerance);
+    double a, b;
+    if (BRep_Tool::CurveOnSurface(cut, forward, a, b).IsNull()) return false;
+    fix.FixSameParameter(cut, tolerance);
+  }
+
+  TopoDS_Edge e1_first, e1_second, e2_first, e2_second;
+  split_edge(s.e1, s.t1, vp, e1_first, e1_second);
+  split_edge(s.e2, s.t2, vq, e2_first, e2_second);
+  const bool v_first1 = s.vertex.IsSame(TopExp::FirstVertex(s.e1));
+  const bool v_first2 = s.vertex.IsSame(TopExp::FirstVertex(s.e2));
+  const TopoDS_Edge& e1_near = v_first1 ? e1_first : e1_second;
+  const TopoDS_Edge& e1_far = v_first1 ? e1_second : e1_first;
+  const TopoDS_Edge& e2_near = v_first2 ? e2_first : e2_second;
+  const TopoDS_Edge& e2_far = v_first2 ? e2_second : e2_first;
+
+  // The wire runs ... e2 -> v -> e1 ... or ... e1 -> v -> e2 ...; the rest goes across the cut
+  // one way, the sliver the other way.
+  const bool e2_enters_v = TopExp::LastVertex(o2, Standard_True).IsSame(s.vertex);
+  const TopoDS_Shape cut_rest = e2_enters_v ? cut.Reversed() : cut;
+  const TopoDS_Shape cut_sliver = e2_enters_v ? cut : cut.Reversed();
+  TopoDS_Wire rest_wire, sliver_wire;
+  builder.MakeWire(rest_wire);
+  builder.MakeWire(sliver_wire);
+  for (TopoDS_Iterator e(wire); e.More(); e.Next())
+    if (!e.Value().IsSame(s.e1) && !e.Value().IsSame(s.e2)) builder.Add(rest_wire, e.Value());
+  builder.Add(rest_wire, e1_far.Oriented(o1.Orientation()));
+  builder.Add(rest_wire, e2_far.Oriented(o2.Orientation()));
+  builder.Add(rest_wire, cut_rest);
+  builder.Add(sliver_wire, e1_near.Oriented(o1.Orientation()));
+  builder.Add(sliver_wire, e2_near.Oriented(o2.Orientation()));
+  builder.Add(sliver_wire, cut_sliver);
+  // (The edges come with their orientations in the face, the wire's composed: the new wires
+  // are FORWARD.)
+  rest_wire.Closed(Standard_True);
+  sliver_wire.Closed(Standard_True);
+  TopoDS_Face rest = TopoDS::Face(forward.EmptyCopied());
+  for (TopoDS_Iterator w(forward); w.More(); w.Next())
+    builder.Add(rest, w.Value().IsSame(wire) ? TopoDS_Shape(rest_wire) : w.Value());
+  sliver = TopoDS::Face(forward.EmptyCopied());
+  builder.Add(sliver, sliver_wire);
+
+  TopoDS_Compound both;
+  builder.MakeCompound(both);
+  builder.Add(both, rest);
+  builder.Add(both, sliver);
+  context->Replace(forward, both);
+  for (const auto& [edge, first, second] :
+       {std::tuple{s.e1, e1_first, e1_second}, std::tuple{s.e2, e2_first, e2_second}}) {
+    TopoDS_Wire pieces;
+    builder.MakeWire(pieces);
+    builder.Add(pieces, first);
+    builder.Add(pieces, second);
+    context->Replace(edge, pieces);
+  }
+  return true;
+}
+
+/// Removes a strip face of `shape` (long edges e1 and e2, as they occur in it): its two long
+/// edges become one edge (ShapeFix_FixSmallFace::ComputeSharedEdgeForStripFace, which also merges
+/// their end vertices), shared by their other faces; its short edges and itself are removed.
+/// ShapeFix_FixSmallFace::ReplaceInCaseOfStrip does the same but orients the shared edge by
+/// comparing the orientations of the strip and its neighbour, which is wrong when they differ:
+/// here the two long edges, which a strip's wire runs in opposite directions, get it in opposite
+/// orientations. Recorded in the fixer's context; false if nothing was done.
+bool remove_strip(ShapeFix_FixSmallFace& fixer, const TopoDS_Shape& shape, const TopoDS_Face& strip,
+                  TopoDS_Edge e1, TopoDS_Edge e2, double tolerance) {
+  TopoDS_Face neighbour;
+  for (int pass = 0; pass < 2 && neighbour.IsNull(); ++pass) {
+    for (TopExp_Explorer fx(shape, TopAbs_FACE); fx.More() && neighbour.IsNull(); fx.Next()) {
+      if (fx.Current().IsSame(strip)) continue;
+      for (TopExp_Explorer ex(fx.Current(), TopAbs_EDGE); ex.More(); ex.Next())
+        if (ex.Current().IsSame(e1)) {
+          neighbour = TopoDS::Face(fx.Current());
+          break;
+        }
+    }
+    if (neighbour.IsNull()) std::swap(e1, e2);
+  }
+  if (neighbour.IsNull()) return false;
+  const TopoDS_Edge shared =
+      fixer.ComputeSharedEdgeForStripFace(strip, e1, e2, neighbour, tolerance);
+  if (shared.IsNull()) return false;
+  const Handle(ShapeBuild_ReShape)& context = fixer.Context();
+  context->Replace(e1, shared.Oriented(e1.Orientation()));
+  context->Replace(e2, shared.Oriented(TopAbs::Reverse(e1.Orientation())));
+  for (TopExp_Explorer ex(strip, TopAbs_EDGE); ex.More(); ex.Next())
+    if (!ex.Current().IsSame(e1) && !ex.Current().IsSame(e2)) context->Remove(ex.Current());
+  fixer.RemoveFacesInCaseOfStrip(strip);
+  return true;
+}
+
+double solids_volume(const TopoDS_Shape& shape) {
+  double volume = 0;
+  for (TopExp_Explorer sx(shape, TopAbs_SOLID); sx.More(); sx.Next()) {
+    GProp_GProps props;
+    BRepGProp::VolumeProperties(sx.Current(), props);
+    volume += std::fabs(props.Mass());
+  }
+  return volume;
+}
+
+/// Faces (1-based ids in `faces`) that BRepMesh did not triangulate whole: some segment of the
+/// polygon of one of their edges is no side of their triangles (BRepMesh left boundary nodes out,
+/// or bypassed them), or they have no triangulation.
+std::vector<int> faces_not_triangulated_whole(const TopTools_IndexedMapOfShape& faces) {
+  std::vector<int> out;
+  for (int f = 1; f <= faces.Extent(); ++f) {
+    const TopoDS_Face& face = TopoDS::Face(faces(f));
+    TopLoc_Location loc;
+    const Handle(Poly_Triangulation)& tri = BRep_Tool::Triangulation(face, loc);
+    if (tri.IsNull() || tri->NbTriangles() == 0) {
+      out.push_back(f);
+      continue;
+    }
+    std::set<std::pair<int, int>> sides;
+    for (int t = 1; t <= tri->NbTriangles(); ++t) {
+      int n[3];
+      tri->Triangle(t).Get(n[0], n[1], n[2]);
+      for (int k = 0; k < 3; ++k)
+        sides.insert({std::min(n[k], n[(k + 1) % 3]), std::max(n[k], n[(k + 1) % 3])});
+    }
+    bool whole = true;
+    for (TopExp_Explorer ex(face.Oriented(TopAbs_FORWARD), TopAbs_EDGE); ex.More() && whole;
+         ex.Next()) {
+      const TopoDS_Edge& edge = TopoDS::Edge(ex.Current());
+      if (BRep_Tool::Degenerated(edge)) continue;
+      const Handle(Poly_PolygonOnTriangulation)& poly =
+          BRep_Tool::PolygonOnTriangulation(edge, tri, loc);
+      if (poly.IsNull()) continue;
+      for (int k = 1; k < poly->NbNodes() && whole; ++k) {
+        const int a = poly->Node(k), b = poly->Node(k + 1);
+        whole = a == b || sides.count({std::min(a, b), std::max(a, b)}) > 0;
+      }
+    }
+    if (!whole) out.push_back(f);
+  }
+  return out;
+}
+
+/// Heals the faces `candidates` (ids in `faces`, the faces of `shape`) that are narrower than
+/// their edges' tolerance, as a whole (strip faces) or along a stretch of their boundary (see
+/// above). Returns the healed shape, or a null shape if there was nothing to heal or the result
+/// was refused; says in `soup.notes` what it did.
+TopoDS_Shape heal_narrow_faces(const TopoDS_Shape& shape, const std::vector<int>& candidates,
+                               const TopTools_IndexedMapOfShape& faces, SurfaceSoup& soup) {
+  constexpr double min_ratio = 10;   // a stretch at least 10 tolerances long, see above
+  constexpr double margin = 1.01;    // the strip check's tolerance, over the cut's
+  TopTools_IndexedMapOfShape edges;
+  TopExp::MapShapes(shape, TopAbs_EDGE, edges);
+  TopTools_IndexedDataMapOfShapeListOfShape edge_faces;
+  TopExp::MapShapesAndAncestors(shape, TopAbs_EDGE, TopAbs_FACE, edge_faces);
+  auto other_face = [&](const TopoDS_Edge& e, const TopoDS_Face& face) {
+    const int k = edge_faces.FindIndex(e);
+    if (k > 0)
+      for (const auto& g : edge_faces(k))
+        if (!g.IsSame(face)) return faces.FindIndex(g);
+    return 0;
+  };
+
+  struct Strip {
+    int face;                     ///< id of the face healed
+    TopoDS_Face strip;            ///< the strip face (the face itself, or the sliver cut off it)
+    double tolerance, length;     ///< length: of the part cut off (0: the whole face)
+    std::array<int, 2> edges, neighbours;
+  };
+  std::vector<Strip> strips;
+  Handle(ShapeBuild_ReShape) cuts = new ShapeBuild_ReShape;
+  // Faces healed together share no edge or vertex: each edge and vertex is replaced once.
+  TopTools_MapOfShape taken;
+  for (int f : candidates) {
+    const TopoDS_Face& face = TopoDS::Face(faces(f));
+    bool free = true;
+    for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More() && free; ex.Next())
+      free = !taken.Contains(ex.Current());
+    for (TopExp_Explorer ex(face, TopAbs_VERTEX); ex.More() && free; ex.Next())
+      free = !taken.Contains(ex.Current());
+    if (!free) continue;
+    auto take = [&] {
+      for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) taken.Add(ex.Current());
+      for (TopExp_Explorer ex(face, TopAbs_VERTEX); ex.More(); ex.Next()) taken.Add(ex.Current());
+    };
+    double tolerance = 0;
+    for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next())
+      tolerance = std::max(tolerance, BRep_Tool::Tolerance(TopoDS::Edge(ex.Current())));
+    TopoDS_Edge e1, e2;
+    ShapeAnalysis_CheckSmallFace check;
+    if (check.CheckStripFace(face, e1, e2, tolerance)) {
+      strips.push_back({f, face, tolerance, 0, {edges.FindIndex(e1), edges.FindIndex(e2)},
+                        {other_face(e1, face), other_face(e2, face)}});
+      take();
+      continue;
+    }
+    NarrowStretch stretch;
+    TopoDS_Face sliver;
+    if (!longest_narrow_stretch(face, min_ratio, stretch) ||
+        !cut_off_stretch(stretch, cuts, sliver))
+      continue;
+    strips.push_back({f, sliver, stretch.tolerance, stretch.length,
+                      {edges.FindIndex(stretch.e1), edges.FindIndex(stretch.e2)},
+                      {other_face(stretch.e1, face), other_face(stretch.e2, face)}});
+    take();
+  }
+  if (strips.empty()) return TopoDS_Shape();
+
+  const TopoDS_Shape cut = cuts->Apply(shape);
+  ShapeFix_FixSmallFace fixer;
+  fixer.Init(cut);
+  double max_tolerance = 0;
+  for (const auto& s : strips)
+    max_tolerance = std::max(max_tolerance, s.tolerance);
+  fixer.SetPrecision(margin * max_tolerance);
+  fixer.SetMaxTolerance(2 * margin * max_tolerance);
+  std::vector<const Strip*> removed;
+  for (const auto& s : strips) {
+    TopoDS_Face strip;
+    for (TopExp_Explorer fx(cut, TopAbs_FACE); fx.More() && strip.IsNull(); fx.Next())
+      if (fx.Current().IsSame(s.strip)) strip = TopoDS::Face(fx.Current());
+    TopoDS_Edge e1, e2;
+    ShapeAnalysis_CheckSmallFace check;
+    if (strip.IsNull() || !check.CheckStripFace(strip, e1, e2, margin * s.tolerance)) continue;
+    if (remove_strip(fixer, cut, strip, e1, e2, margin * s.tolerance)) removed.push_back(&s);
+  }
+  std::vector<int> tried;
+  for (const auto& s : strips)
+    tried.push_back(s.face);
+  const std::string tried_words =
+      count_of(static_cast<int>(tried.size()), "B-rep face", "B-rep faces") + " (" +
+      id_list(tried) + ")";
+  if (removed.empty()) {
+    soup.notes.push_back(fmt::format(
+        "healing: {} narrower than their edges' tolerance, but no strip face could be removed "
+        "there: kept as read",
+        tried_words));
+    return TopoDS_Shape();
+  }
+  TopoDS_Shape healed = fixer.Context()->Apply(cut);
+
+  // The merged edges have a curve on one of their faces at most: the others are projected.
+  // (Only new edges: the others are as read.)
+  {
+    TopTools_IndexedDataMapOfShapeListOfShape healed_edge_faces;
+    TopExp::MapShapesAndAncestors(healed, TopAbs_EDGE, TopAbs_FACE, healed_edge_faces);
+    for (int i = 1; i <= healed_edge_faces.Extent(); ++i) {
+      const TopoDS_Edge& edge = TopoDS::Edge(healed_edge_faces.FindKey(i));
+      if (BRep_Tool::Degenerated(edge) || edges.Contains(edge)) continue;
+      bool added = false;
+      for (const auto& g : healed_edge_faces(i)) {
+        double a, b;
+        if (!BRep_Tool::CurveOnSurface(edge, TopoDS::Face(g), a, b).IsNull()) continue;
+        ShapeFix_Edge fix;
+        fix.FixAddPCurve(edge, TopoDS::Face(g), Standard_False, BRep_Tool::Tolerance(edge));
+        added = true;
+      }
+      if (added) ShapeFix_Edge().FixSameParameter(edge);
+    }
+  }
+
+  // Keep it only if the solids are as many, as closed and as large as before.
+  std::string refused;
+  TopTools_IndexedMapOfShape healed_solids, healed_faces, healed_edges, solids;
+  TopExp::MapShapes(healed, TopAbs_SOLID, healed_solids);
+  TopExp::MapShapes(healed, TopAbs_FACE, healed_faces);
+  TopExp::MapShapes(healed, TopAbs_EDGE, healed_edges);
+  TopExp::MapShapes(shape, TopAbs_SOLID, solids);
+  const double volume_before = solids_volume(shape), volume_after = solids_volume(healed);
+  const double change = volume_before > 0 ? (volume_after - volume_before) / volume_before : 0;
+  if (healed_solids.Extent() != solids.Extent()) {
+    refused = fmt::format("it has {} solids, the shape as read {}", healed_solids.Extent(),
+                          solids.Extent());
+  } else if (std::fabs(change) > 0.01) {
+    refused = fmt::format("it changes the volume by {:.3g}%", 100 * change);
+  } else {
+    for (int s = 1; s <= healed_solids.Extent() && refused.empty(); ++s) {
+      std::vector<TopoDS_Shape> own;
+      for (TopoDS_Iterator it(healed_solids(s)); it.More(); it.Next())
+        if (it.Value().ShapeType() == TopAbs_SHELL) own.push_back(it.Value());
+      const FreeEdges fe = free_edges_of(own, healed_faces, healed_edges);
+      if (!fe.edges.empty())
+        refused = fmt::format("solid {} is open then: {} {}", s,
+                              count_of(static_cast<int>(fe.edges.size()), "free edge",
+                                       "free edges"),
+                              id_list(fe.edges));
+    }
+  }
+  if (refused.empty() && !BRepCheck_Analyzer(healed).IsValid() &&
+      BRepCheck_Analyzer(shape).IsValid())
+    refused = "OpenCASCADE's checker finds it invalid (the shape as read is valid)";
+  if (!refused.empty()) {
+    soup.notes.push_back(fmt::format(
+        "healing: {} narrower than their edges' tolerance; removing {} there was tried, but "
+        "its result is refused ({}): kept as read",
+        tried_words, count_of(static_cast<int>(removed.size()), "strip face", "strip faces"),
+        refused));
+    return TopoDS_Shape();
+  }
+
+  // Are the faces still numbered as read? (The strips removed, the others stay in place.)
+  bool same_ids = healed_faces.Extent() == faces.Extent();
+  for (int i = 1; same_ids && i <= faces.Extent(); ++i) {
+    TopLoc_Location l1, l2;
+    same_ids = BRep_Tool::Surface(TopoDS::Face(faces(i)), l1) ==
+               BRep_Tool::Surface(TopoDS::Face(healed_faces(i)), l2);
+  }
+  std::vector<int> ids;
+  std::string details;
+  bool any_part = false;
+  for (const Strip* s : removed) {
+    ids.push_back(s->face);
+    any_part = any_part || s->length > 0;
+    if (ids.size() > 6) continue;
+    details += fmt::format(
+        "; face {}: {}edges {} and {} (tolerance {:.3g}){}, between faces {} and {}", s->face,
+        s->length > 0 ? "" : "all of it, ", s->edges[0], s->edges[1], s->tolerance,
+        s->length > 0 ? fmt::format(" for {:.3g} from their common vertex", s->length)
+                      : std::string(),
+        s->neighbours[0], s->neighbours[1]);
+  }
+  if (ids.size() > 6) details += "; ...";
+  const int n = static_cast<int>(removed.size());
+  soup.notes.push_back(fmt::format(
+      "healed: {} removed (B-rep {} {}), narrower than their edges' tolerance: BRepMesh could "
+      "not triangulate {} whole, and two edges of each run within the larger of their "
+      "tolerances of each other{}; there the face has no width, so {} was removed as a strip "
+      "face with OpenCASCADE's ShapeFix_FixSmallFace{}, its two edges merged into one shared by "
+      "the faces on their other sides, which now meet directly; the solids stay closed, their "
+      "volume changes by {:.2g}%{}",
+      count_of(n, "strip face", "strip faces"), n == 1 ? "face" : "faces", id_list(ids),
+      n == 1 ? "it" : "them", details, any_part ? "that part" : "it",
+      any_part ? " (cut off the face along a short edge across it)" : "", 100 * change,
+      same_ids ? "" : "; the other ids are those of the healed shape"));
+  return healed;
+}
+
 Point3 to_point(const gp_Pnt& p) {
   return {p.X(), p.Y(), p.Z()};
 }
@@ -762,311 +1286,6 @@ void add_region_seeds(const TopoDS_Shape& shape, const TopTools_IndexedMapOfShap
 }
 
 using NodeTriangle = std::array<int, 3>;
-
-using UV = std::array<double, 2>;
-
-double orient(const UV& a, const UV& b, const UV& c) {
-  return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-}
-
-/// Shape quality of a triangle in space: 4 sqrt(3) area / sum of squared sides, 1 for an
-/// equilateral triangle, 0 for a degenerate one.
-double triangle_quality(const Point3& a, const Point3& b, const Point3& c) {
-  const double area2 = norm(cross(sub(b, a), sub(c, a)));
-  const double sides = dot(sub(b, a), sub(b, a)) + dot(sub(c, b), sub(c, b)) +
-                       dot(sub(a, c), sub(a, c));
-  return sides > 0 ? 2 * std::sqrt(3.0) * area2 / sides : 0;
-}
-
-/// Triangulates a simple polygon, counter-clockwise in `uv`, by ear clipping; of the ears it
-/// takes the one of best shape in space (`xyz`). False (and nothing added) when the polygon is
-/// not simple and counter-clockwise in `uv`.
-bool ear_clip(std::vector<int> poly, const std::vector<UV>& uv, const std::vector<Point3>& xyz,
-              std::vector<NodeTriangle>& out) {
-  if (poly.size() < 3) return false;
-  double area = 0;
-  for (std::size_t i = 0; i < poly.size(); ++i)
-    area += orient(uv[poly[0]], uv[poly[i]], uv[poly[(i + 1) % poly.size()]]);
-  if (!(area > 0)) return false;
-  std::vector<NodeTriangle> tris;
-  while (poly.size() > 3) {
-    const std::size_t k = poly.size();
-    long best = -1;
-    double best_quality = -1;
-    for (std::size_t i = 0; i < k; ++i) {
-      const int a = poly[(i + k - 1) % k], b = poly[i], c = poly[(i + 1) % k];
-      if (!(orient(uv[a], uv[b], uv[c]) > 0)) continue;
-      bool empty = true;
-      for (int q : poly) {
-        if (q == a || q == b || q == c) continue;
-        if (orient(uv[a], uv[b], uv[q]) >= 0 && orient(uv[b], uv[c], uv[q]) >= 0 &&
-            orient(uv[c], uv[a], uv[q]) >= 0) {
-          empty = false;
-          break;
-        }
-      }
-      if (!empty) continue;
-      const double quality = triangle_quality(xyz[a], xyz[b], xyz[c]);
-      if (quality > best_quality) {
-        best_quality = quality;
-        best = static_cast<long>(i);
-      }
-    }
-    if (best < 0) return false;
-    const std::size_t i = static_cast<std::size_t>(best);
-    tris.push_back({poly[(i + k - 1) % k], poly[i], poly[(i + 1) % k]});
-    poly.erase(poly.begin() + static_cast<long>(i));
-  }
-  if (!(orient(uv[poly[0]], uv[poly[1]], uv[poly[2]]) > 0)) return false;
-  tris.push_back({poly[0], poly[1], poly[2]});
-  out.insert(out.end(), tris.begin(), tris.end());
-  return true;
-}
-
-/// Triangulates a polygon in space with the least total area (dynamic programming over its
-/// diagonals, as in hole filling), keeping its orientation; no triangle of nearly no shape is
-/// used. For a thin gap between two nearly tangent curves this is the strip between them. False
-/// (and nothing added) if there is no such triangulation.
-bool least_area_fill(const std::vector<int>& poly, const std::vector<Point3>& xyz,
-                     std::vector<NodeTriangle>& out) {
-  const std::size_t n = poly.size();
-  if (n < 3 || n > 200) return false;
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> cost(n * n, 0);
-  std::vector<int> split(n * n, -1);
-  for (std::size_t len = 2; len < n; ++len)
-    for (std::size_t i = 0; i + len < n; ++i) {
-      const std::size_t j = i + len;
-      double best = inf;
-      for (std::size_t m = i + 1; m < j; ++m) {
-        const Point3 &a = xyz[poly[i]], &b = xyz[poly[m]], &c = xyz[poly[j]];
-        if (triangle_quality(a, b, c) < 1e-9) continue;
-        const double total = cost[i * n + m] + cost[m * n + j] + 0.5 * norm(cross(sub(b, a), sub(c, a)));
-        if (total < best) {
-          best = total;
-          split[i * n + j] = static_cast<int>(m);
-        }
-      }
-      cost[i * n + j] = best;
-    }
-  if (!std::isfinite(cost[n - 1])) return false;
-  std::vector<std::pair<std::size_t, std::size_t>> todo{{0, n - 1}};
-  std::vector<NodeTriangle> tris;
-  while (!todo.empty()) {
-    auto [i, j] = todo.back();
-    todo.pop_back();
-    if (j - i < 2) continue;
-    const std::size_t m = static_cast<std::size_t>(split[i * n + j]);
-    tris.push_back({poly[i], poly[m], poly[j]});
-    todo.push_back({i, m});
-    todo.push_back({m, j});
-  }
-  out.insert(out.end(), tris.begin(), tris.end());
-  return true;
-}
-
-/// BRepMesh sometimes leaves boundary nodes of a face out of all its triangles (seen on thin
-/// B-spline faces, where two edges of the face run within their tolerance of each other): the
-/// triangulation's border then bypasses a run of nodes of an edge polygon, and the face would not
-/// meet its neighbour there. The gap is the polygon between the skipped run and the border sides
-/// that bypass it; it is triangulated in the face's parameter plane (where the face is a plane
-/// region, so that no triangle folds over another), by ear clipping. `segments` are the polygon
-/// segments of the face's (non-degenerated) edges; `uv` and `xyz` the nodes (1-based). Closes
-/// one gap; false when there is none it can close.
-bool close_one_gap(std::vector<NodeTriangle>& tris, const std::vector<std::pair<int, int>>& segments,
-                   const std::vector<UV>& uv, const std::vector<Point3>& xyz) {
-  const int nb_nodes = static_cast<int>(uv.size()) - 1;
-  std::vector<char> used(nb_nodes + 1, 0);
-  for (const auto& t : tris)
-    for (int n : t)
-      used[n] = 1;
-  std::vector<std::vector<int>> next(nb_nodes + 1);
-  bool any_skipped = false;
-  for (const auto& [a, b] : segments) {
-    next[a].push_back(b);
-    next[b].push_back(a);
-    any_skipped = any_skipped || !used[a] || !used[b];
-  }
-  if (!any_skipped) return false;
-
-  // Triangles follow the parameter plane's orientation one way or the other: the gap's
-  // polygon is made counter-clockwise in the same sense.
-  double sense = 0;
-  for (const auto& t : tris)
-    sense += orient(uv[t[0]], uv[t[1]], uv[t[2]]) > 0 ? 1 : -1;
-  const bool mirrored = sense < 0;
-  std::vector<UV> uv_ccw = uv;
-  if (mirrored)
-    for (auto& p : uv_ccw)
-      p[1] = -p[1];
-
-  auto key = [](int a, int b) { return std::pair<int, int>(std::min(a, b), std::max(a, b)); };
-  std::set<std::pair<int, int>> is_segment;
-  for (const auto& [a, b] : segments)
-    is_segment.insert(key(a, b));
-  std::map<std::pair<int, int>, int> side_count;
-  for (const auto& t : tris)
-    for (int i = 0; i < 3; ++i)
-      ++side_count[key(t[i], t[(i + 1) % 3])];
-  // Border sides of the triangulation that are no polygon segment, as directed in their
-  // triangle (the triangle on their left in the counter-clockwise sense).
-  std::map<int, std::vector<int>> stray;
-  for (const auto& t : tris)
-    for (int i = 0; i < 3; ++i) {
-      int u = t[i], v = t[(i + 1) % 3];
-      if (mirrored) std::swap(u, v);
-      if (side_count[key(u, v)] == 1 && !is_segment.count(key(u, v))) stray[u].push_back(v);
-    }
-  // The shortest path of stray sides from `from` to `to` (at most 16 sides), or empty.
-  auto border_path = [&](int from, int to) {
-    std::map<int, int> parent{{from, 0}};
-    std::vector<int> frontier{from};
-    for (int depth = 0; depth < 16 && !frontier.empty(); ++depth) {
-      std::vector<int> further;
-      for (int u : frontier) {
-        auto it = stray.find(u);
-        if (it == stray.end()) continue;
-        for (int v : it->second) {
-          if (parent.count(v)) continue;
-          parent[v] = u;
-          if (v == to) {
-            std::vector<int> path{to};
-            while (path.back() != from)
-              path.push_back(parent[path.back()]);
-            std::reverse(path.begin(), path.end());
-            return path;
-          }
-          further.push_back(v);
-        }
-      }
-      frontier = std::move(further);
-    }
-    return std::vector<int>();
-  };
-
-  for (int a = 1; a <= nb_nodes; ++a) {
-    if (!used[a]) continue;
-    for (int first : next[a]) {
-      if (used[first]) continue;
-      // Follow the run of skipped nodes to the next node in a triangle.
-      std::vector<int> run{a, first};
-      int prev = a, cur = first;
-      bool ok = false;
-      while (run.size() <= static_cast<std::size_t>(nb_nodes) + 1) {
-        int step = 0, count = 0;
-        for (int n : next[cur])
-          if (n != prev) step = n, ++count;
-        if (count != 1) break;
-        run.push_back(step);
-        if (used[step]) {
-          ok = true;
-          break;
-        }
-        prev = cur;
-        cur = step;
-      }
-      if (!ok || run.back() == a) continue;
-      for (int pass = 0; pass < 2; ++pass) {
-        // The border runs from -> to past the gap; the gap's polygon runs the skipped nodes
-        // from -> to, then back along the border.
-        std::vector<int> chain = run;
-        if (pass == 1) std::reverse(chain.begin(), chain.end());
-        const std::vector<int> path = border_path(chain.front(), chain.back());
-        if (path.empty()) continue;
-        std::vector<int> polygon = chain;
-        for (std::size_t k = path.size() - 2; k >= 1; --k)
-          polygon.push_back(path[k]);
-        std::vector<NodeTriangle> added;
-        // In the parameter plane when the gap is a simple polygon there; else (the polylines
-        // of two nearly tangent edges cross there) in space.
-        if (!ear_clip(polygon, uv_ccw, xyz, added) && !least_area_fill(polygon, xyz, added))
-          continue;
-        if (mirrored)
-          for (auto& t : added)
-            std::swap(t[1], t[2]);
-        tris.insert(tris.end(), added.begin(), added.end());
-        return true;
-      }
-    }
-  }
-  return false;
-}
-
-/// Where BRepMesh left boundary nodes of a face out: how close they come to another edge of
-/// the face, against the two edges' tolerances. A face narrower than that has, within the
-/// B-rep's precision, no width there.
-struct Narrowness {
-  int skipped = 0;           ///< boundary nodes in no triangle
-  int edge_a = 0, edge_b = 0; ///< the edge of the skipped node closest to another edge, and that
-  double distance = std::numeric_limits<double>::infinity();
-  double tolerance_a = 0, tolerance_b = 0, tolerance = 0;
-};
-
-Narrowness narrowness(const std::vector<NodeTriangle>& tris,
-                      const std::vector<std::pair<int, int>>& segments,
-                      const std::vector<int>& segment_edges, const TopTools_IndexedMapOfShape& edges,
-                      const std::vector<Point3>& xyz) {
-  Narrowness out;
-  std::vector<char> used(xyz.size(), 0);
-  for (const auto& t : tris)
-    for (int n : t)
-      used[n] = 1;
-  // Each node's edges: skipped nodes inside one edge's polygon (a vertex is on two) are measured.
-  std::map<int, std::set<int>> edges_at;
-  for (std::size_t k = 0; k < segments.size(); ++k)
-    for (int n : {segments[k].first, segments[k].second})
-      edges_at[n].insert(segment_edges[k]);
-  std::map<int, int> edge_of;
-  for (const auto& [n, at] : edges_at) {
-    if (used[n]) continue;
-    ++out.skipped;
-    if (at.size() == 1) edge_of[n] = *at.begin();
-  }
-  for (const auto& [n, e] : edge_of) {
-    const Point3& p = xyz[n];
-    for (std::size_t k = 0; k < segments.size(); ++k) {
-      if (segment_edges[k] == e || segments[k].first == n || segments[k].second == n) continue;
-      const Point3 &a = xyz[segments[k].first], &b = xyz[segments[k].second];
-      const Point3 d = sub(b, a);
-      const double len2 = dot(d, d);
-      double t = len2 > 0 ? dot(sub(p, a), d) / len2 : 0;
-      t = std::clamp(t, 0.0, 1.0);
-      const Point3 q{a.x + t * d.x, a.y + t * d.y, a.z + t * d.z};
-      const double dist = norm(sub(p, q));
-      if (dist >= out.distance) continue;
-      out.distance = dist;
-      out.edge_a = e;
-      out.edge_b = segment_edges[k];
-    }
-  }
-  if (out.edge_a > 0) {
-    out.tolerance_a = BRep_Tool::Tolerance(TopoDS::Edge(edges(out.edge_a)));
-    out.tolerance_b = BRep_Tool::Tolerance(TopoDS::Edge(edges(out.edge_b)));
-    out.tolerance = out.tolerance_a + out.tolerance_b;
-  }
-  return out;
-}
-
-/// Closes the gaps (see close_one_gap) one by one, as long as there are; counts in `left` the
-/// boundary nodes still in no triangle. Returns the number of gaps closed.
-int recover_skipped_nodes(std::vector<NodeTriangle>& tris,
-                          const std::vector<std::pair<int, int>>& segments,
-                          const std::vector<UV>& uv, const std::vector<Point3>& xyz, long& left) {
-  const int nb_nodes = static_cast<int>(uv.size()) - 1;
-  int closed = 0;
-  while (closed < nb_nodes && close_one_gap(tris, segments, uv, xyz))
-    ++closed;
-  std::vector<char> used(nb_nodes + 1, 0);
-  for (const auto& t : tris)
-    for (int n : t)
-      used[n] = 1;
-  std::vector<char> on_polygon(nb_nodes + 1, 0);
-  for (const auto& [a, b] : segments)
-    on_polygon[a] = on_polygon[b] = 1;
-  for (int n = 1; n <= nb_nodes; ++n)
-    left += on_polygon[n] && !used[n];
-  return closed;
-}
 
 /// The face's edges as its triangulation knows them: explored from the FORWARD face, so that a
 /// seam edge comes with the orientation BRepMesh stored its two polygons under.
@@ -1259,13 +1478,6 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
   stage = "fusing touching solids";
   shape = fuse_touching_solids(shape, soup);
 
-  TopTools_IndexedMapOfShape solids, faces, edges, vertices;
-  TopExp::MapShapes(shape, TopAbs_SOLID, solids);
-  TopExp::MapShapes(shape, TopAbs_FACE, faces);
-  TopExp::MapShapes(shape, TopAbs_EDGE, edges);
-  TopExp::MapShapes(shape, TopAbs_VERTEX, vertices);
-  const int nf = faces.Extent(), ne = edges.Extent(), ns = solids.Extent();
-
   // --- tessellation
   stage = "tessellating";
   BRepTools::Clean(shape); // a BREP file may carry a triangulation without edge polygons
@@ -1277,12 +1489,39 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
   if (!(deflection > 0) || !std::isfinite(deflection))
     fail(ErrorKind::invalid_plc,
          fmt::format("the part has no extent (bounding box diagonal {:g})", diagonal));
-  BRepMesh_IncrementalMesh mesher(shape, deflection, Standard_False, options.angular_deflection,
-                                  Standard_False);
+  auto tessellate = [&](const TopoDS_Shape& s) {
+    BRepMesh_IncrementalMesh mesher(s, deflection, Standard_False, options.angular_deflection,
+                                    Standard_False);
+    return mesher.GetStatusFlags();
+  };
+  int status = tessellate(shape);
   soup.notes.push_back(fmt::format(
       "tessellation deflection {:.6g} ({:.3g}% of the diagonal {:.6g}), angular {:.3g} rad",
       deflection, 100 * deflection / diagonal, diagonal, options.angular_deflection));
-  const int status = mesher.GetStatusFlags();
+
+  // --- healing: faces BRepMesh could not triangulate whole are healed if they are narrower than
+  // their edges' tolerance (see heal_narrow_faces), and the healed shape is tessellated anew
+  {
+    TopTools_IndexedMapOfShape meshed_faces;
+    TopExp::MapShapes(shape, TopAbs_FACE, meshed_faces);
+    const std::vector<int> candidates = faces_not_triangulated_whole(meshed_faces);
+    if (!candidates.empty()) {
+      stage = "healing faces narrower than their edges' tolerance";
+      BRepTools::Clean(shape);
+      const TopoDS_Shape healed = heal_narrow_faces(shape, candidates, meshed_faces, soup);
+      if (!healed.IsNull()) shape = healed;
+      stage = "tessellating";
+      BRepTools::Clean(shape);
+      status = tessellate(shape);
+    }
+  }
+
+  TopTools_IndexedMapOfShape solids, faces, edges, vertices;
+  TopExp::MapShapes(shape, TopAbs_SOLID, solids);
+  TopExp::MapShapes(shape, TopAbs_FACE, faces);
+  TopExp::MapShapes(shape, TopAbs_EDGE, edges);
+  TopExp::MapShapes(shape, TopAbs_VERTEX, vertices);
+  const int nf = faces.Extent(), ne = edges.Extent(), ns = solids.Extent();
   if (status & (IMeshData_OpenWire | IMeshData_SelfIntersectingWire | IMeshData_Failure |
                 IMeshData_UnorientedWire | IMeshData_TooFewPoints)) {
     std::string what;
@@ -1397,9 +1636,7 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
   FaceTriangles face_tris(nf + 1);
   std::vector<std::vector<gp_Pln>> planes_of;
   std::vector<int> untriangulated;
-  std::vector<int> recovered_faces;
-  std::vector<std::string> narrow_faces;
-  long dropped = 0, conflicts = 0, unmapped_edges = 0, skipped_left = 0;
+  long dropped = 0, conflicts = 0, unmapped_edges = 0;
   for (int f = 1; f <= nf; ++f) {
     const TopoDS_Face& face = TopoDS::Face(faces(f));
     TopLoc_Location loc;
@@ -1416,8 +1653,6 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
       else
         node_point[node] = point;
     };
-    std::vector<std::pair<int, int>> segments;
-    std::vector<int> segment_edges; // the edge of each segment
     for (TopExp_Explorer ex = face_edges(face); ex.More(); ex.Next()) {
       const TopoDS_Edge& edge = TopoDS::Edge(ex.Current());
       int e = edges.FindIndex(edge);
@@ -1443,10 +1678,6 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
                          f, e, poly->NbNodes(), line.size()));
       for (int k = 1; k <= poly->NbNodes(); ++k)
         claim(poly->Node(k), line[k - 1]);
-      for (int k = 1; k < poly->NbNodes(); ++k) {
-        segments.emplace_back(poly->Node(k), poly->Node(k + 1));
-        segment_edges.push_back(e);
-      }
     }
     std::vector<NodeTriangle> node_tris;
     for (int t = 1; t <= tri->NbTriangles(); ++t) {
@@ -1454,27 +1685,6 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
       tri->Triangle(t).Get(nt[0], nt[1], nt[2]);
       node_tris.push_back(nt);
     }
-    if (tri->HasUVNodes()) {
-      std::vector<UV> uv(tri->NbNodes() + 1, UV{0, 0});
-      std::vector<Point3> xyz(tri->NbNodes() + 1, Point3{0, 0, 0});
-      for (int k = 1; k <= tri->NbNodes(); ++k) {
-        const gp_Pnt2d q = tri->UVNode(k);
-        uv[k] = {q.X(), q.Y()};
-        xyz[k] = to_point(tri->Node(k).Transformed(trsf));
-      }
-      const Narrowness narrow = narrowness(node_tris, segments, segment_edges, edges, xyz);
-      if (recover_skipped_nodes(node_tris, segments, uv, xyz, skipped_left) > 0)
-        recovered_faces.push_back(f);
-      if (narrow.skipped > 0 && narrow.distance <= narrow.tolerance)
-        narrow_faces.push_back(fmt::format(
-            "B-rep face {} ({}) is narrower than its edges' tolerance: its edges {} and {} "
-            "come within {:.3g} of each other (tolerances {:.3g} and {:.3g}), and BRepMesh "
-            "left {} of its boundary nodes there out of its triangles",
-            f, surface_type_name(BRepAdaptor_Surface(face, Standard_False).GetType()),
-            narrow.edge_a, narrow.edge_b, narrow.distance, narrow.tolerance_a,
-            narrow.tolerance_b, narrow.skipped));
-    }
-
     const double face_tolerance = BRep_Tool::Tolerance(face);
     auto point_of = [&](int node) -> std::uint32_t {
       if (node_point[node] < 0)
@@ -1516,25 +1726,18 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
         fmt::format("BRepMesh could not triangulate {} ({}): left out",
                     count_of(static_cast<int>(untriangulated.size()), "B-rep face", "B-rep faces"),
                     id_list(untriangulated)));
-  if (!recovered_faces.empty())
-    soup.notes.push_back(fmt::format(
-        "BRepMesh left boundary nodes of {} out of their triangles: the gaps were triangulated "
-        "(in the faces' parameter planes, or in space where the polylines of their edges cross "
-        "there), so that the faces meet their neighbours",
-        count_of(static_cast<int>(recovered_faces.size()), "B-rep face", "B-rep faces") + " (" +
-            id_list(recovered_faces) + ")"));
-  for (std::size_t i = 0; i < narrow_faces.size() && i < 4; ++i)
-    soup.notes.push_back(narrow_faces[i] +
-                         (i == 0 ? ": the gap is closed, but the triangles of so thin a face may "
-                                   "cross those of its neighbours"
-                                 : ""));
-  if (narrow_faces.size() > 4)
-    soup.notes.push_back(fmt::format("{} more faces are narrower than their edges' tolerance",
-                                     narrow_faces.size() - 4));
-  if (skipped_left > 0)
-    soup.notes.push_back(fmt::format("{} boundary nodes of faces are in no triangle of their "
-                                     "face: the surface has gaps there",
-                                     skipped_left));
+  {
+    std::vector<int> with_gaps;
+    for (int f : faces_not_triangulated_whole(faces))
+      if (std::find(untriangulated.begin(), untriangulated.end(), f) == untriangulated.end())
+        with_gaps.push_back(f);
+    if (!with_gaps.empty())
+      soup.notes.push_back(fmt::format(
+          "BRepMesh did not triangulate {} ({}) whole: segments of their edges' polygons are no "
+          "sides of their triangles, the surface has gaps there",
+          count_of(static_cast<int>(with_gaps.size()), "B-rep face", "B-rep faces"),
+          id_list(with_gaps)));
+  }
   if (dropped > 0)
     soup.notes.push_back(fmt::format(
         "{} degenerate triangles dropped (two corners on one point, at degenerated edges)",

@@ -8,19 +8,23 @@
 #include <BRepAlgoAPI_Cut.hxx>
 #include <BRepBuilderAPI_MakeFace.hxx>
 #include <BRepClass3d.hxx>
+#include <BRepGProp.hxx>
 #include <BRepPrimAPI_MakeBox.hxx>
 #include <BRepPrimAPI_MakeCylinder.hxx>
 #include <BRepPrimAPI_MakeSphere.hxx>
 #include <BRepTools.hxx>
 #include <BRep_Builder.hxx>
+#include <GProp_GProps.hxx>
 #include <IGESControl_Controller.hxx>
 #include <IGESControl_Writer.hxx>
 #include <Interface_Static.hxx>
 #include <Message.hxx>
 #include <Message_Messenger.hxx>
 #include <Message_PrinterOStream.hxx>
+#include <STEPControl_Reader.hxx>
 #include <STEPControl_Writer.hxx>
 #include <TopExp.hxx>
+#include <TopExp_Explorer.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
 #include <TopoDS.hxx>
 #include <TopoDS_Compound.hxx>
@@ -686,22 +690,54 @@ TEST(ImportCadCorpus, SolidAmongSurfaceModels) {
   EXPECT_NEAR(soup_volume(soup), soup.reference_volume, 0.01 * soup.reference_volume);
 }
 
-TEST(ImportCadCorpus, ThinBSplineFacesAreClosed) {
+/// OpenCASCADE's volume of the solids of a STEP file, as read (no healing).
+double step_solids_volume(const std::string& path) {
+  STEPControl_Reader reader;
+  if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) return 0;
+  reader.TransferRoots();
+  double volume = 0;
+  for (TopExp_Explorer sx(reader.OneShape(), TopAbs_SOLID); sx.More(); sx.Next()) {
+    GProp_GProps props;
+    BRepGProp::VolumeProperties(sx.Current(), props);
+    volume += std::fabs(props.Mass());
+  }
+  return volume;
+}
+
+TEST(ImportCadCorpus, StripFacesNarrowerThanTheirEdgesToleranceAreHealed) {
   SKIP_WITHOUT_CORPUS();
-  // Four thin B-spline faces whose edges run within their tolerance of each other: BRepMesh
-  // leaves boundary nodes of them out, and the gaps are triangulated. The surface is closed
-  // then (face 14's gap strip crosses its neighbours; the validator reports that) and encloses
-  // OpenCASCADE's volume.
-  SurfaceSoup soup = read_cad((corpus_step() / "bug32596_abc_0_13.step").string(), {});
-  EXPECT_TRUE(has_note(soup, "BRepMesh left boundary nodes of 4 B-rep faces (4, 5, 14, 66)"));
-  EXPECT_TRUE(has_note(soup, "B-rep face 14 (bspline) is narrower than its edges' tolerance"));
-  EXPECT_FALSE(has_note(soup, "the surface has gaps there"));
-  auto sides = directed_sides(soup);
-  int unmatched = 0;
-  for (const auto& [side, faces] : sides)
-    unmatched += sides.find({side.second, side.first}) == sides.end();
-  EXPECT_EQ(unmatched, 0);
-  EXPECT_NEAR(soup_volume(soup), soup.reference_volume, 0.005 * soup.reference_volume);
+  // Four thin B-spline blends whose edges, from a common vertex, run within their tolerance of
+  // each other for about 1 (face 14: edges 61 and 17, tolerance 0.012, between the plane 3 and
+  // the cylinder 9): BRepMesh cannot triangulate them whole, and any triangles there cross the
+  // neighbours. The part narrower than the tolerance is cut off and removed as a strip face, so
+  // that the neighbours meet directly; the surface is then closed, conformal and encloses the
+  // volume of the solid as read. Also at deflections that failed without the healing.
+  const std::string path = (corpus_step() / "bug32596_abc_0_13.step").string();
+  const double volume_as_read = step_solids_volume(path);
+  ASSERT_GT(volume_as_read, 0);
+  for (double relative : {0.002, 0.0003}) {
+    SCOPED_TRACE(relative);
+    ReadOptions options;
+    options.relative_deflection = relative;
+    SurfaceSoup soup = read_cad(path, options);
+    EXPECT_TRUE(has_note(soup, "healed: 4 strip faces removed (B-rep faces 4, 5, 14, 66), "
+                               "narrower than their edges' tolerance"));
+    EXPECT_TRUE(has_note(soup, "face 14: edges 61 and 17 (tolerance 0.012) for 1.21 from their "
+                               "common vertex, between faces 9 and 3"));
+    EXPECT_TRUE(has_note(soup, "ShapeFix_FixSmallFace"));
+    EXPECT_TRUE(has_note(soup, "the solids stay closed"));
+    EXPECT_FALSE(has_note(soup, "did not triangulate")) << "gaps left in the surface";
+    expect_triangles(soup);
+    expect_no_duplicate_points(soup);
+    expect_closed_manifold(soup);
+    expect_curves_on_faces(soup);
+    expect_conformal(soup);
+    EXPECT_EQ(count_sources(soup, SourceKind::brep_face), 99); // the faces keep their ids
+    EXPECT_EQ(soup.regions.size(), 1u);
+    // The healed solid keeps OpenCASCADE's volume, and the soup encloses it.
+    EXPECT_NEAR(soup.reference_volume, volume_as_read, 1e-4 * volume_as_read);
+    EXPECT_NEAR(soup_volume(soup), volume_as_read, 0.01 * volume_as_read);
+  }
 }
 
 } // namespace
