@@ -33,7 +33,9 @@
 #include <BRepAlgoAPI_BuilderAlgo.hxx>
 #include <BRepBndLib.hxx>
 #include <BRepCheck_Analyzer.hxx>
+#include <BRepBuilderAPI_MakeVertex.hxx>
 #include <BRepClass3d_SolidClassifier.hxx>
+#include <BRepExtrema_DistShapeShape.hxx>
 #include <BRepGProp.hxx>
 #include <BRepMesh_IncrementalMesh.hxx>
 #include <BRepAdaptor_Curve.hxx>
@@ -1167,49 +1169,17 @@ double norm(const Point3& a) {
   return std::sqrt(dot(a, a));
 }
 
-/// Parity of the crossings of the ray from `p` along `d` with the triangles: odd means inside.
-bool ray_parity(const SurfaceSoup& soup, const std::vector<std::array<std::uint32_t, 3>>& tris,
-                const Point3& p, const Point3& d) {
-  int crossings = 0;
-  for (const auto& t : tris) {
-    const Point3& a = soup.points[t[0]];
-    Point3 e1 = sub(soup.points[t[1]], a), e2 = sub(soup.points[t[2]], a);
-    Point3 h = cross(d, e2);
-    double det = dot(e1, h);
-    if (std::fabs(det) < 1e-300) continue;
-    Point3 s = sub(p, a);
-    double u = dot(s, h) / det;
-    if (u < 0 || u > 1) continue;
-    Point3 q = cross(s, e1);
-    double v = dot(d, q) / det;
-    if (v < 0 || u + v > 1) continue;
-    if (dot(e2, q) / det > 0) ++crossings;
-  }
-  return crossings % 2 == 1;
-}
-
-/// Inside the tessellated surface: majority of three rays in unrelated directions, so that a
-/// ray grazing an edge of the tessellation cannot decide alone.
-bool inside_tessellation(const SurfaceSoup& soup,
-                         const std::vector<std::array<std::uint32_t, 3>>& tris, const Point3& p) {
-  static const Point3 dirs[3] = {
-      {0.5773, 0.6123, 0.5402}, {-0.7071, 0.1234, 0.6963}, {0.2117, -0.8711, -0.4432}};
-  int votes = 0;
-  for (const auto& d : dirs)
-    votes += ray_parity(soup, tris, p, d);
-  return votes >= 2;
-}
-
 /// The triangles of each face (1-based) in soup points, oriented as the face is in the map of
 /// faces, whether the soup gives the face as its triangles or as one polygon.
 using FaceTriangles = std::vector<std::vector<std::array<std::uint32_t, 3>>>;
 
-/// One region seed per solid: a point inside both the B-rep solid (OpenCASCADE's classifier)
-/// and its tessellation (what the mesher will see), just behind the largest triangle of one of
-/// its faces, planar faces first (there the tessellation is exact).
+/// One region seed per solid: a point inside the B-rep solid (OpenCASCADE's classifier) and
+/// farther from its boundary than twice the tessellation's deflection, so that it is inside
+/// the tessellation (what the mesher sees) too; just behind the largest triangle of one of its
+/// faces, planar faces first (there the tessellation is exact).
 void add_region_seeds(const TopoDS_Shape& shape, const TopTools_IndexedMapOfShape& faces,
                       const FaceTriangles& face_tris, std::int32_t first_solid_source,
-                      SurfaceSoup& soup) {
+                      double deflection, SurfaceSoup& soup) {
   TopTools_IndexedMapOfShape solids;
   TopExp::MapShapes(shape, TopAbs_SOLID, solids);
   std::vector<int> missing;
@@ -1224,7 +1194,6 @@ void add_region_seeds(const TopoDS_Shape& shape, const TopTools_IndexedMapOfShap
       double size;
     };
     std::vector<Candidate> candidates;
-    std::vector<std::array<std::uint32_t, 3>> tris;
     for (int i = 1; i <= solid_faces.Extent(); ++i) {
       const TopoDS_Face& face = TopoDS::Face(solid_faces(i));
       int f = faces.FindIndex(face);
@@ -1236,7 +1205,6 @@ void add_region_seeds(const TopoDS_Shape& shape, const TopTools_IndexedMapOfShap
       double best_area = 0;
       Candidate best{};
       for (const auto& loop : face_tris[f]) {
-        tris.push_back(loop);
         const Point3 &a = soup.points[loop[0]], &b = soup.points[loop[1]],
                      &c = soup.points[loop[2]];
         Point3 n = cross(sub(b, a), sub(c, a));
@@ -1259,25 +1227,47 @@ void add_region_seeds(const TopoDS_Shape& shape, const TopTools_IndexedMapOfShap
     if (candidates.size() > 64) candidates.resize(64);
 
     BRepClass3d_SolidClassifier classifier(solid);
-    bool found = false;
+    // The solid's boundary, as shells: the distance to a solid itself is 0 inside it.
+    TopoDS_Compound boundary;
+    BRep_Builder builder;
+    builder.MakeCompound(boundary);
+    for (TopExp_Explorer ex(solid, TopAbs_SHELL); ex.More(); ex.Next()) builder.Add(boundary, ex.Current());
+    // The first candidate farther than the margin wins; failing that (a part thinner than the
+    // margin), the one farthest from the boundary, with a note.
+    const double margin = 2 * deflection;
+    bool have = false;
+    double best_distance = 0;
+    Point3 best_point;
     for (const auto& c : candidates) {
-      for (double fraction : {1e-2, 1e-3, 1e-4}) {
-        double step = fraction * c.size;
+      for (double fraction : {0.25, 0.1, 1e-2, 1e-3}) {
+        const double step = fraction * c.size;
         Point3 p{c.centroid.x + step * c.inward.x, c.centroid.y + step * c.inward.y,
                  c.centroid.z + step * c.inward.z};
         classifier.Perform(gp_Pnt(p.x, p.y, p.z), Precision::Confusion());
-        if (classifier.State() != TopAbs_IN || !inside_tessellation(soup, tris, p)) continue;
-        RegionSeed seed;
-        seed.at = p;
-        seed.attribute = s;
-        seed.source = first_solid_source + s - 1;
-        soup.regions.push_back(seed);
-        found = true;
-        break;
+        if (classifier.State() != TopAbs_IN) continue;
+        BRepExtrema_DistShapeShape distance(BRepBuilderAPI_MakeVertex(gp_Pnt(p.x, p.y, p.z)).Vertex(),
+                                            boundary);
+        if (!distance.IsDone() || distance.Value() <= best_distance) continue;
+        have = true;
+        best_distance = distance.Value();
+        best_point = p;
+        if (best_distance > margin) break;
       }
-      if (found) break;
+      if (best_distance > margin) break;
     }
-    if (!found) missing.push_back(s);
+    if (!have) {
+      missing.push_back(s);
+      continue;
+    }
+    if (best_distance <= margin)
+      soup.notes.push_back(fmt::format("the region seed of solid {} is {:.3g} from its boundary, less "
+                                       "than twice the deflection: the solid is that thin",
+                                       s, best_distance));
+    RegionSeed seed;
+    seed.at = best_point;
+    seed.attribute = s;
+    seed.source = first_solid_source + s - 1;
+    soup.regions.push_back(seed);
   }
   if (!missing.empty())
     soup.notes.push_back(fmt::format("no point inside {} was found for a region seed ({})",
@@ -1801,7 +1791,7 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
     }
     soup.reference_volume = volume;
     stage = "placing region seeds";
-    add_region_seeds(shape, faces, face_tris, solid_source0, soup);
+    add_region_seeds(shape, faces, face_tris, solid_source0, deflection, soup);
   }
   return soup;
 }
