@@ -20,7 +20,9 @@ const char* kExitCodes = R"(Exit codes:
   4  malformed file: it breaks its format (file:line: what)
   5  invalid PLC: the file reads but violates Definition 2.1 (which elements, where))";
 
-int code(ExitCode c) { return static_cast<int>(c); }
+int code(ExitCode c) {
+  return static_cast<int>(c);
+}
 
 } // namespace
 
@@ -35,32 +37,42 @@ int main(int argc, char** argv) {
   bool json = false;
   bool merge = false, no_merge = false;
   auto* inspect = app.add_subcommand(
-      "inspect", "Read FILE, build and validate its PLC, and report counts, tolerances and angles.");
-  inspect->add_option("FILE", io.file, std::string("Input: ") + collarmesh::importers::known_extensions())
+      "inspect",
+      "Read FILE, build and validate its PLC, and report counts, tolerances and angles.");
+  inspect
+      ->add_option("FILE", io.file,
+                   std::string("Input: ") + collarmesh::importers::known_extensions())
       ->required();
   inspect->add_flag("--json", json, "Print the report as one JSON object");
   inspect->add_option("--write-plc", io.write_plc, "Write the PLC as a TetGen .poly file");
-  inspect->add_option("--deflection", io.read.deflection,
-                      "CAD: absolute chord deflection of curved faces and edges (default: relative)")
+  inspect
+      ->add_option("--deflection", io.read.deflection,
+                   "CAD: absolute chord deflection of curved faces and edges (default: relative)")
       ->check(CLI::NonNegativeNumber);
-  inspect->add_option("--relative-deflection", io.read.relative_deflection,
-                      "CAD: chord deflection as a fraction of the bounding box diagonal")
+  inspect
+      ->add_option("--relative-deflection", io.read.relative_deflection,
+                   "CAD: chord deflection as a fraction of the bounding box diagonal")
       ->capture_default_str()
       ->check(CLI::Range(1e-7, 0.5));
-  inspect->add_option("--angular-deflection", io.read.angular_deflection,
-                      "CAD: angular deflection of the tessellation, radians")
+  inspect
+      ->add_option("--angular-deflection", io.read.angular_deflection,
+                   "CAD: angular deflection of the tessellation, radians")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 1.5));
-  inspect->add_option("--cad-timeout", io.read.cad_timeout_seconds,
-                      "CAD: seconds after which the OpenCASCADE reader is stopped")
+  inspect
+      ->add_option("--cad-timeout", io.read.cad_timeout_seconds,
+                   "CAD: seconds after which the OpenCASCADE reader is stopped")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  inspect->add_option("--weld-tolerance", io.build.weld_tolerance,
-                      "Points closer than this fraction of the diagonal are one point")
+  inspect
+      ->add_option("--weld-tolerance", io.build.weld_tolerance,
+                   "Points closer than this fraction of the diagonal are one point")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e-3));
-  inspect->add_option("--coplanar-tolerance", io.build.coplanar_tolerance,
-                      "Planarity tolerance of facets and of the coplanar merge, fraction of the diagonal")
+  inspect
+      ->add_option(
+          "--coplanar-tolerance", io.build.coplanar_tolerance,
+          "Planarity tolerance of facets and of the coplanar merge, fraction of the diagonal")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e-3));
   inspect->add_flag("--merge-coplanar", merge,
@@ -70,7 +82,8 @@ int main(int argc, char** argv) {
                     "Keep every input polygon a facet (default for TetGen files)");
   inspect->add_flag("--allow-open", io.build.allow_open,
                     "Accept a surface that does not close a volume");
-  inspect->add_option("--worst", io.worst, "How many of the smallest angles to list")->capture_default_str();
+  inspect->add_option("--worst", io.worst, "How many of the smallest angles to list")
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);

@@ -9,7 +9,9 @@ using json = nlohmann::ordered_json;
 
 namespace {
 
-json point(const Point3& p) { return json::array({p.x, p.y, p.z}); }
+json point(const Point3& p) {
+  return json::array({p.x, p.y, p.z});
+}
 
 json angle_stat(const AngleStat& s) {
   json j;
@@ -17,16 +19,20 @@ json angle_stat(const AngleStat& s) {
   j["min_deg"] = s.count ? json(s.min_deg) : json(nullptr);
   j["histogram_10deg"] = s.histogram;
   json worst = json::array();
-  for (const auto& w : s.worst) worst.push_back({{"deg", w.degrees}, {"where", point(w.where)}, {"what", w.what}});
+  for (const auto& w : s.worst)
+    worst.push_back({{"deg", w.degrees}, {"where", point(w.where)}, {"what", w.what}});
   j["worst"] = worst;
   return j;
 }
 
 const char* kind_name(ErrorKind k) {
   switch (k) {
-  case ErrorKind::unreadable: return "unreadable";
-  case ErrorKind::malformed: return "malformed";
-  case ErrorKind::invalid_plc: return "invalid_plc";
+  case ErrorKind::unreadable:
+    return "unreadable";
+  case ErrorKind::malformed:
+    return "malformed";
+  case ErrorKind::invalid_plc:
+    return "invalid_plc";
   }
   return "unknown";
 }
@@ -50,17 +56,20 @@ json to_json(const InspectResult& r) {
   j["file"] = r.soup.file;
   j["format"] = r.soup.format;
   j["valid"] = r.valid();
-  j["counts"] = {{"points", plc.points.size()},         {"segments", plc.segments.size()},
-                 {"facets", plc.facets.size()},         {"volume_holes", plc.holes.size()},
-                 {"regions", plc.regions.size()},       {"sources", plc.sources.size()},
-                 {"input_points", b.input_points},      {"input_polygons", b.input_polygons}};
+  j["counts"] = {{"points", plc.points.size()},    {"segments", plc.segments.size()},
+                 {"facets", plc.facets.size()},    {"volume_holes", plc.holes.size()},
+                 {"regions", plc.regions.size()},  {"sources", plc.sources.size()},
+                 {"input_points", b.input_points}, {"input_polygons", b.input_polygons}};
   Box3 box;
-  for (const auto& p : plc.points) box.add(p);
-  j["bounding_box"] = {{"min", point(box.min)}, {"max", point(box.max)}, {"diagonal", box.diagonal()}};
-  j["tolerances"] = {{"weld_relative", r.built.report.weld_tolerance_abs / (b.diagonal > 0 ? b.diagonal : 1)},
-                     {"weld_abs", b.weld_tolerance_abs},
-                     {"coplanar_relative", b.coplanar_tolerance_abs / (b.diagonal > 0 ? b.diagonal : 1)},
-                     {"coplanar_abs", b.coplanar_tolerance_abs}};
+  for (const auto& p : plc.points)
+    box.add(p);
+  j["bounding_box"] = {
+      {"min", point(box.min)}, {"max", point(box.max)}, {"diagonal", box.diagonal()}};
+  j["tolerances"] = {
+      {"weld_relative", r.built.report.weld_tolerance_abs / (b.diagonal > 0 ? b.diagonal : 1)},
+      {"weld_abs", b.weld_tolerance_abs},
+      {"coplanar_relative", b.coplanar_tolerance_abs / (b.diagonal > 0 ? b.diagonal : 1)},
+      {"coplanar_abs", b.coplanar_tolerance_abs}};
   j["build"] = {{"merged_coplanar", b.merged_coplanar},
                 {"points_welded", b.points_welded},
                 {"repeated_corners_removed", b.repeated_corners_removed},
@@ -73,12 +82,14 @@ json to_json(const InspectResult& r) {
                 {"curve_segments_off_facets", b.curve_segments_off_facets}};
   j["reader_notes"] = r.soup.notes;
   json vol = {{"enclosed", r.volume_known ? json(r.volume) : json(nullptr)}, {"area", r.area}};
-  if (!r.volume_known) vol["note"] = "TetGen facets carry no orientation: the enclosed volume is not computed";
+  if (!r.volume_known)
+    vol["note"] = "TetGen facets carry no orientation: the enclosed volume is not computed";
   if (r.soup.reference_volume >= 0) {
     vol["reference"] = r.soup.reference_volume;
     vol["relative_difference"] =
-        r.soup.reference_volume > 0 ? std::fabs(r.volume - r.soup.reference_volume) / r.soup.reference_volume
-                                    : 0.0;
+        r.soup.reference_volume > 0
+            ? std::fabs(r.volume - r.soup.reference_volume) / r.soup.reference_volume
+            : 0.0;
   }
   j["volume"] = vol;
   json issues = json::array();

@@ -35,27 +35,36 @@ void print_text(const InspectResult& r, std::FILE* out) {
              plc.points.size(), plc.segments.size(), plc.facets.size(), plc.holes.size(),
              plc.regions.size());
   Box3 box;
-  for (const auto& p : plc.points) box.add(p);
-  fmt::print(out, "  box       ({:.6g}, {:.6g}, {:.6g}) to ({:.6g}, {:.6g}, {:.6g}), diagonal {:.6g}\n",
+  for (const auto& p : plc.points)
+    box.add(p);
+  fmt::print(out,
+             "  box       ({:.6g}, {:.6g}, {:.6g}) to ({:.6g}, {:.6g}, {:.6g}), diagonal {:.6g}\n",
              box.min.x, box.min.y, box.min.z, box.max.x, box.max.y, box.max.z, box.diagonal());
-  fmt::print(out, "  tolerance weld {:.3g}, coplanar {:.3g} (absolute; {:.1e} and {:.1e} of the diagonal)\n",
-             b.weld_tolerance_abs, b.coplanar_tolerance_abs,
-             b.diagonal > 0 ? b.weld_tolerance_abs / b.diagonal : 0,
-             b.diagonal > 0 ? b.coplanar_tolerance_abs / b.diagonal : 0);
+  fmt::print(
+      out,
+      "  tolerance weld {:.3g}, coplanar {:.3g} (absolute; {:.1e} and {:.1e} of the diagonal)\n",
+      b.weld_tolerance_abs, b.coplanar_tolerance_abs,
+      b.diagonal > 0 ? b.weld_tolerance_abs / b.diagonal : 0,
+      b.diagonal > 0 ? b.coplanar_tolerance_abs / b.diagonal : 0);
   fmt::print(out,
              "  build     {} points welded, {} repeated corners removed, coplanar merge {}: {} "
              "polygons into facets of several, {} interior points removed, {} unused points "
              "removed, {} isolated points kept\n",
              b.points_welded, b.repeated_corners_removed, b.merged_coplanar ? "on" : "off",
-             b.polygons_merged, b.interior_points_removed, b.unused_points_removed, b.isolated_points);
+             b.polygons_merged, b.interior_points_removed, b.unused_points_removed,
+             b.isolated_points);
   if (b.non_planar_polygons_split)
-    fmt::print(out, "  build     {} non-planar polygons split into triangles (up to {:.3g} from a plane)\n",
-               b.non_planar_polygons_split, b.max_split_deviation);
-  for (const auto& n : r.soup.notes) fmt::print(out, "  note      {}\n", n);
+    fmt::print(
+        out,
+        "  build     {} non-planar polygons split into triangles (up to {:.3g} from a plane)\n",
+        b.non_planar_polygons_split, b.max_split_deviation);
+  for (const auto& n : r.soup.notes)
+    fmt::print(out, "  note      {}\n", n);
   if (r.volume_known)
     fmt::print(out, "  volume    {:.9g} enclosed, area {:.9g}", r.volume, r.area);
   else
-    fmt::print(out, "  area      {:.9g} (TetGen facets carry no orientation: no enclosed volume)", r.area);
+    fmt::print(out, "  area      {:.9g} (TetGen facets carry no orientation: no enclosed volume)",
+               r.area);
   if (r.soup.reference_volume >= 0)
     fmt::print(out, "; reference {:.9g} (relative difference {:.2e})", r.soup.reference_volume,
                r.soup.reference_volume > 0
@@ -74,7 +83,8 @@ void print_text(const InspectResult& r, std::FILE* out) {
                r.validation.max_planarity_deviation);
   } else {
     fmt::print(out, "validation: NOT a valid PLC ({} problems)\n", r.built.issues.size());
-    for (const auto& i : r.built.issues) fmt::print(out, "  [{}] {}\n", i.check, i.message);
+    for (const auto& i : r.built.issues)
+      fmt::print(out, "  [{}] {}\n", i.check, i.message);
   }
 }
 

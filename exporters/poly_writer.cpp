@@ -12,7 +12,8 @@ namespace collarmesh::exporters {
 void write_poly(const Plc& plc, const std::string& path, const std::string& comment) {
   std::string s;
   auto out = std::back_inserter(s);
-  fmt::format_to(out, "# TetGen .poly written by collarmesh{}{}\n", comment.empty() ? "" : ": ", comment);
+  fmt::format_to(out, "# TetGen .poly written by collarmesh{}{}\n", comment.empty() ? "" : ": ",
+                 comment);
   const bool markers = !plc.point_markers.empty();
   fmt::format_to(out, "# part 1: nodes\n{} 3 0 {}\n", plc.points.size(), markers ? 1 : 0);
   for (std::size_t i = 0; i < plc.points.size(); ++i) {
@@ -47,22 +48,26 @@ void write_poly(const Plc& plc, const std::string& path, const std::string& comm
     s += '\n';
     for (const auto& l : f.polygons) {
       fmt::format_to(out, "{}", l.size());
-      for (PointId v : l) fmt::format_to(out, " {}", v);
+      for (PointId v : l)
+        fmt::format_to(out, " {}", v);
       s += '\n';
     }
     for (std::size_t h = 0; h < f.holes.size(); ++h)
-      fmt::format_to(out, "{} {:.17g} {:.17g} {:.17g}\n", h + 1, f.holes[h].x, f.holes[h].y, f.holes[h].z);
+      fmt::format_to(out, "{} {:.17g} {:.17g} {:.17g}\n", h + 1, f.holes[h].x, f.holes[h].y,
+                     f.holes[h].z);
   }
-  for (const Segment* seg : loose) fmt::format_to(out, "1 0 0  # segment on no facet\n2 {} {}\n", seg->a, seg->b);
+  for (const Segment* seg : loose)
+    fmt::format_to(out, "1 0 0  # segment on no facet\n2 {} {}\n", seg->a, seg->b);
 
   fmt::format_to(out, "# part 3: volume holes\n{}\n", plc.holes.size());
   for (std::size_t h = 0; h < plc.holes.size(); ++h)
-    fmt::format_to(out, "{} {:.17g} {:.17g} {:.17g}\n", h + 1, plc.holes[h].x, plc.holes[h].y, plc.holes[h].z);
+    fmt::format_to(out, "{} {:.17g} {:.17g} {:.17g}\n", h + 1, plc.holes[h].x, plc.holes[h].y,
+                   plc.holes[h].z);
   fmt::format_to(out, "# part 4: regions\n{}\n", plc.regions.size());
   for (std::size_t r = 0; r < plc.regions.size(); ++r) {
     const RegionSeed& g = plc.regions[r];
-    fmt::format_to(out, "{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", r + 1, g.at.x, g.at.y, g.at.z,
-                   g.attribute, g.max_volume);
+    fmt::format_to(out, "{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", r + 1, g.at.x, g.at.y,
+                   g.at.z, g.attribute, g.max_volume);
   }
 
   std::FILE* file = std::fopen(path.c_str(), "wb");

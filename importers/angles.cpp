@@ -29,18 +29,30 @@ namespace {
 struct V3 {
   double x, y, z;
 };
-V3 sub(const Point3& a, const Point3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-V3 sub(const V3& a, const V3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-double dot(const V3& a, const V3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+V3 sub(const Point3& a, const Point3& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+V3 sub(const V3& a, const V3& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+double dot(const V3& a, const V3& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 V3 cross(const V3& a, const V3& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-double len(const V3& a) { return std::sqrt(dot(a, a)); }
-V3 mul(const V3& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+double len(const V3& a) {
+  return std::sqrt(dot(a, a));
+}
+V3 mul(const V3& a, double s) {
+  return {a.x * s, a.y * s, a.z * s};
+}
 
 constexpr double kDeg = 180.0 / M_PI;
 
-double angle_between(const V3& a, const V3& b) { return std::atan2(len(cross(a, b)), dot(a, b)); }
+double angle_between(const V3& a, const V3& b) {
+  return std::atan2(len(cross(a, b)), dot(a, b));
+}
 
 // Least angle between direction d and the sector spanned by u and v (an angle below pi).
 double ray_sector_angle(const V3& d, const V3& u, const V3& v) {
@@ -90,7 +102,8 @@ Point3 midpoint(const Point3& a, const Point3& b) {
 void merge_into(AngleStat& into, const AngleStat& from, std::size_t k) {
   into.count += from.count;
   if (from.count > 0 && !(into.min_deg <= from.min_deg)) into.min_deg = from.min_deg;
-  for (std::size_t i = 0; i < into.histogram.size(); ++i) into.histogram[i] += from.histogram[i];
+  for (std::size_t i = 0; i < into.histogram.size(); ++i)
+    into.histogram[i] += from.histogram[i];
   into.worst.insert(into.worst.end(), from.worst.begin(), from.worst.end());
   std::stable_sort(into.worst.begin(), into.worst.end(),
                    [](const AnglePlace& a, const AnglePlace& b) { return a.degrees < b.degrees; });
@@ -143,7 +156,8 @@ AngleReport measure_angles(const Plc& plc, const std::vector<FacetTriangulation>
       const auto& ss = segs_at[z];
       for (std::size_t i = 0; i < ss.size(); ++i)
         for (std::size_t j = i + 1; j < ss.size(); ++j) {
-          const double a = angle_between(sub(P[other_end(ss[i], z)], P[z]), sub(P[other_end(ss[j], z)], P[z]));
+          const double a =
+              angle_between(sub(P[other_end(ss[i], z)], P[z]), sub(P[other_end(ss[j], z)], P[z]));
           c.add(a, P[z], [&] {
             return fmt::format("{} and {} at point {}", seg_name(ss[i]), seg_name(ss[j]), z);
           });
@@ -161,7 +175,8 @@ AngleReport measure_angles(const Plc& plc, const std::vector<FacetTriangulation>
         std::set<std::uint32_t> own; // facets the segment lies on
         auto it = sides.find(key);
         if (it != sides.end())
-          for (const auto& [f, _] : it->second) own.insert(f);
+          for (const auto& [f, _] : it->second)
+            own.insert(f);
         const V3 d = sub(P[other_end(s, z)], P[z]);
         std::map<std::uint32_t, double> best;
         for (const Sector& sec : sectors_at[z]) {
@@ -171,7 +186,9 @@ AngleReport measure_angles(const Plc& plc, const std::vector<FacetTriangulation>
           if (!fresh) b->second = std::min(b->second, a);
         }
         for (const auto& [f, a] : best)
-          c.add(a, P[z], [&] { return fmt::format("{} and {} at point {}", seg_name(s), describe_facet(plc, f), z); });
+          c.add(a, P[z], [&] {
+            return fmt::format("{} and {} at point {}", seg_name(s), describe_facet(plc, f), z);
+          });
       }
     }
   }
@@ -180,7 +197,8 @@ AngleReport measure_angles(const Plc& plc, const std::vector<FacetTriangulation>
   {
     Collector c(report.facet_facet_segment, k_worst);
     for (const auto& [key, list] : sides) {
-      const PointId a = static_cast<PointId>(key >> 32), b = static_cast<PointId>(key & 0xffffffffu);
+      const PointId a = static_cast<PointId>(key >> 32),
+                    b = static_cast<PointId>(key & 0xffffffffu);
       const V3 s = sub(P[b], P[a]);
       const double ss = dot(s, s);
       std::vector<V3> w(list.size());
@@ -210,7 +228,8 @@ AngleReport measure_angles(const Plc& plc, const std::vector<FacetTriangulation>
         auto it = sides.find(edge_key(plc.segments[s].a, plc.segments[s].b));
         if (it == sides.end()) continue;
         for (const auto& [f1, _1] : it->second)
-          for (const auto& [f2, _2] : it->second) share_segment.emplace(f1, f2);
+          for (const auto& [f2, _2] : it->second)
+            share_segment.emplace(f1, f2);
       }
       std::map<std::pair<std::uint32_t, std::uint32_t>, double> best;
       for (std::size_t i = 0; i < secs.size(); ++i)

@@ -20,8 +20,8 @@
 // tolerance (as a whole, or where two of its edges run within that tolerance of each other from
 // a common vertex), has no width there within the precision of the B-rep. That part is removed
 // as a strip face (ShapeFix_FixSmallFace), so that its neighbours meet directly, and the
-// healed shape is tessellated anew; a note says which faces. The healed shape is kept only if its solids stay
-// closed and keep their volume (1%). Other faces and files are read as they are.
+// healed shape is tessellated anew; a note says which faces. The healed shape is kept only if its
+// solids stay closed and keep their volume (1%). Other faces and files are read as they are.
 #include "readers.hpp"
 
 #include "collarmesh/errors.hpp"
@@ -29,16 +29,16 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <BRepAdaptor_Curve.hxx>
 #include <BRepAdaptor_Surface.hxx>
 #include <BRepAlgoAPI_BuilderAlgo.hxx>
 #include <BRepBndLib.hxx>
-#include <BRepCheck_Analyzer.hxx>
 #include <BRepBuilderAPI_MakeVertex.hxx>
+#include <BRepCheck_Analyzer.hxx>
 #include <BRepClass3d_SolidClassifier.hxx>
 #include <BRepExtrema_DistShapeShape.hxx>
 #include <BRepGProp.hxx>
 #include <BRepMesh_IncrementalMesh.hxx>
-#include <BRepAdaptor_Curve.hxx>
 #include <BRepTools.hxx>
 #include <BRepTools_WireExplorer.hxx>
 #include <BRep_Builder.hxx>
@@ -53,6 +53,9 @@
 #include <IMeshData_Status.hxx>
 #include <Interface_Check.hxx>
 #include <Interface_CheckIterator.hxx>
+#include <Interface_EntityIterator.hxx>
+#include <Interface_Graph.hxx>
+#include <Interface_InterfaceModel.hxx>
 #include <Message.hxx>
 #include <Message_Gravity.hxx>
 #include <Message_Messenger.hxx>
@@ -80,20 +83,17 @@
 #include <TopoDS_Compound.hxx>
 #include <TopoDS_Edge.hxx>
 #include <TopoDS_Face.hxx>
-#include <TopoDS_Shape.hxx>
 #include <TopoDS_Iterator.hxx>
+#include <TopoDS_Shape.hxx>
 #include <TopoDS_Vertex.hxx>
 #include <TopoDS_Wire.hxx>
-#include <gp_Pln.hxx>
-#include <Interface_EntityIterator.hxx>
-#include <Interface_Graph.hxx>
-#include <Interface_InterfaceModel.hxx>
-#include <XSControl_TransferReader.hxx>
+#include <TransferBRep.hxx>
 #include <Transfer_Binder.hxx>
 #include <Transfer_TransientProcess.hxx>
-#include <TransferBRep.hxx>
 #include <XSControl_Reader.hxx>
+#include <XSControl_TransferReader.hxx>
 #include <XSControl_WorkSession.hxx>
+#include <gp_Pln.hxx>
 
 #include <fcntl.h>
 #include <poll.h>
@@ -281,7 +281,7 @@ struct StepSolidClaim {
   int entity = 0;       ///< the solid's entity number (#n)
   int shell_entity = 0; ///< its outer shell's, 0 if not found
   bool declared_open = false;
-  TopoDS_Shape result;  ///< what OpenCASCADE made of the solid (may be null)
+  TopoDS_Shape result; ///< what OpenCASCADE made of the solid (may be null)
 };
 
 struct ReadShape {
@@ -294,7 +294,8 @@ bool has_solid(const TopoDS_Shape& s) {
 }
 
 /// The number an entity has in the file (#n), which need not be its rank in the model.
-int entity_label(const Handle(Interface_InterfaceModel)& model, const Handle(Standard_Transient)& entity) {
+int entity_label(const Handle(Interface_InterfaceModel) & model,
+                 const Handle(Standard_Transient) & entity) {
   Handle(TCollection_HAsciiString) label = model->StringLabel(entity);
   if (!label.IsNull()) {
     const char* text = label->ToCString();
@@ -534,7 +535,7 @@ void check_solids_closed(const std::string& path, const ReadShape& read) {
       message += (message.empty() ? "" : "; ") + o;
     if (open_solids > static_cast<int>(open.size()))
       message += fmt::format("; and {} more", count_of(open_solids - static_cast<int>(open.size()),
-                                                        "open solid", "open solids"));
+                                                       "open solid", "open solids"));
     fail(ErrorKind::invalid_plc,
          message + " — the file claims " +
              (open_solids == 1 ? "a solid that is" : "solids that are") +
@@ -685,9 +686,9 @@ double distance_to_curve(const BRepAdaptor_Curve& curve, const gp_Pnt& p, double
 struct NarrowStretch {
   TopoDS_Face face;
   TopoDS_Edge e1, e2;
-  TopoDS_Vertex vertex;     ///< the common vertex the stretch starts at
-  double t1 = 0, t2 = 0;    ///< where it ends: on e1, and the nearest point of e2
-  double length = 0;        ///< along e1
+  TopoDS_Vertex vertex;  ///< the common vertex the stretch starts at
+  double t1 = 0, t2 = 0; ///< where it ends: on e1, and the nearest point of e2
+  double length = 0;     ///< along e1
   double tolerance = 0;
 };
 
@@ -780,7 +781,7 @@ void split_edge(const TopoDS_Edge& edge, double t, const TopoDS_Vertex& at, Topo
 /// the nearest point of e2: in `context`, the face becomes two, the rest and the sliver (the
 /// stretch), and e1 and e2 (in the neighbouring faces) their two pieces. False, and nothing
 /// recorded, if the cut cannot be made.
-bool cut_off_stretch(const NarrowStretch& s, const Handle(ShapeBuild_ReShape)& context,
+bool cut_off_stretch(const NarrowStretch& s, const Handle(ShapeBuild_ReShape) & context,
                      TopoDS_Face& sliver) {
   BRep_Builder builder;
   const TopoDS_Face forward = TopoDS::Face(s.face.Oriented(TopAbs_FORWARD));
@@ -964,8 +965,8 @@ std::vector<int> faces_not_triangulated_whole(const TopTools_IndexedMapOfShape& 
 /// was refused; says in `soup.notes` what it did.
 TopoDS_Shape heal_narrow_faces(const TopoDS_Shape& shape, const std::vector<int>& candidates,
                                const TopTools_IndexedMapOfShape& faces, SurfaceSoup& soup) {
-  constexpr double min_ratio = 10;   // a stretch at least 10 tolerances long, see above
-  constexpr double margin = 1.01;    // the strip check's tolerance, over the cut's
+  constexpr double min_ratio = 10; // a stretch at least 10 tolerances long, see above
+  constexpr double margin = 1.01;  // the strip check's tolerance, over the cut's
   TopTools_IndexedMapOfShape edges;
   TopExp::MapShapes(shape, TopAbs_EDGE, edges);
   TopTools_IndexedDataMapOfShapeListOfShape edge_faces;
@@ -979,9 +980,9 @@ TopoDS_Shape heal_narrow_faces(const TopoDS_Shape& shape, const std::vector<int>
   };
 
   struct Strip {
-    int face;                     ///< id of the face healed
-    TopoDS_Face strip;            ///< the strip face (the face itself, or the sliver cut off it)
-    double tolerance, length;     ///< length: of the part cut off (0: the whole face)
+    int face;                 ///< id of the face healed
+    TopoDS_Face strip;        ///< the strip face (the face itself, or the sliver cut off it)
+    double tolerance, length; ///< length: of the part cut off (0: the whole face)
     std::array<int, 2> edges, neighbours;
   };
   std::vector<Strip> strips;
@@ -997,8 +998,10 @@ TopoDS_Shape heal_narrow_faces(const TopoDS_Shape& shape, const std::vector<int>
       free = !taken.Contains(ex.Current());
     if (!free) continue;
     auto take = [&] {
-      for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) taken.Add(ex.Current());
-      for (TopExp_Explorer ex(face, TopAbs_VERTEX); ex.More(); ex.Next()) taken.Add(ex.Current());
+      for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next())
+        taken.Add(ex.Current());
+      for (TopExp_Explorer ex(face, TopAbs_VERTEX); ex.More(); ex.Next())
+        taken.Add(ex.Current());
     };
     double tolerance = 0;
     for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next())
@@ -1006,7 +1009,11 @@ TopoDS_Shape heal_narrow_faces(const TopoDS_Shape& shape, const std::vector<int>
     TopoDS_Edge e1, e2;
     ShapeAnalysis_CheckSmallFace check;
     if (check.CheckStripFace(face, e1, e2, tolerance)) {
-      strips.push_back({f, face, tolerance, 0, {edges.FindIndex(e1), edges.FindIndex(e2)},
+      strips.push_back({f,
+                        face,
+                        tolerance,
+                        0,
+                        {edges.FindIndex(e1), edges.FindIndex(e2)},
                         {other_face(e1, face), other_face(e2, face)}});
       take();
       continue;
@@ -1016,7 +1023,10 @@ TopoDS_Shape heal_narrow_faces(const TopoDS_Shape& shape, const std::vector<int>
     if (!longest_narrow_stretch(face, min_ratio, stretch) ||
         !cut_off_stretch(stretch, cuts, sliver))
       continue;
-    strips.push_back({f, sliver, stretch.tolerance, stretch.length,
+    strips.push_back({f,
+                      sliver,
+                      stretch.tolerance,
+                      stretch.length,
                       {edges.FindIndex(stretch.e1), edges.FindIndex(stretch.e2)},
                       {other_face(stretch.e1, face), other_face(stretch.e2, face)}});
     take();
@@ -1097,10 +1107,10 @@ TopoDS_Shape heal_narrow_faces(const TopoDS_Shape& shape, const std::vector<int>
         if (it.Value().ShapeType() == TopAbs_SHELL) own.push_back(it.Value());
       const FreeEdges fe = free_edges_of(own, healed_faces, healed_edges);
       if (!fe.edges.empty())
-        refused = fmt::format("solid {} is open then: {} {}", s,
-                              count_of(static_cast<int>(fe.edges.size()), "free edge",
-                                       "free edges"),
-                              id_list(fe.edges));
+        refused =
+            fmt::format("solid {} is open then: {} {}", s,
+                        count_of(static_cast<int>(fe.edges.size()), "free edge", "free edges"),
+                        id_list(fe.edges));
     }
   }
   if (refused.empty() && !BRepCheck_Analyzer(healed).IsValid() &&
@@ -1231,7 +1241,8 @@ void add_region_seeds(const TopoDS_Shape& shape, const TopTools_IndexedMapOfShap
     TopoDS_Compound boundary;
     BRep_Builder builder;
     builder.MakeCompound(boundary);
-    for (TopExp_Explorer ex(solid, TopAbs_SHELL); ex.More(); ex.Next()) builder.Add(boundary, ex.Current());
+    for (TopExp_Explorer ex(solid, TopAbs_SHELL); ex.More(); ex.Next())
+      builder.Add(boundary, ex.Current());
     // The first candidate farther than the margin wins; failing that (a part thinner than the
     // margin), the one farthest from the boundary, with a note.
     const double margin = 2 * deflection;
@@ -1245,8 +1256,8 @@ void add_region_seeds(const TopoDS_Shape& shape, const TopTools_IndexedMapOfShap
                  c.centroid.z + step * c.inward.z};
         classifier.Perform(gp_Pnt(p.x, p.y, p.z), Precision::Confusion());
         if (classifier.State() != TopAbs_IN) continue;
-        BRepExtrema_DistShapeShape distance(BRepBuilderAPI_MakeVertex(gp_Pnt(p.x, p.y, p.z)).Vertex(),
-                                            boundary);
+        BRepExtrema_DistShapeShape distance(
+            BRepBuilderAPI_MakeVertex(gp_Pnt(p.x, p.y, p.z)).Vertex(), boundary);
         if (!distance.IsDone() || distance.Value() <= best_distance) continue;
         have = true;
         best_distance = distance.Value();
@@ -1260,9 +1271,10 @@ void add_region_seeds(const TopoDS_Shape& shape, const TopTools_IndexedMapOfShap
       continue;
     }
     if (best_distance <= margin)
-      soup.notes.push_back(fmt::format("the region seed of solid {} is {:.3g} from its boundary, less "
-                                       "than twice the deflection: the solid is that thin",
-                                       s, best_distance));
+      soup.notes.push_back(
+          fmt::format("the region seed of solid {} is {:.3g} from its boundary, less "
+                      "than twice the deflection: the solid is that thin",
+                      s, best_distance));
     RegionSeed seed;
     seed.at = best_point;
     seed.attribute = s;
@@ -1453,8 +1465,7 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
                    count_of(free_faces, "face in no shell", "faces in no shell");
         soup.notes.push_back(fmt::format(
             "{} {} no solid: a volume mesh is made of the {} only; they are left out", where,
-            left_out == 1 ? "bounds" : "bound",
-            count_of(read_solids.Extent(), "solid", "solids")));
+            left_out == 1 ? "bounds" : "bound", count_of(read_solids.Extent(), "solid", "solids")));
         BRep_Builder builder;
         TopoDS_Compound solids_only;
         builder.MakeCompound(solids_only);
@@ -1539,7 +1550,8 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
     Source source{SourceKind::brep_face, f, surface_type_name(type), {}};
     const int k = face_solids.FindIndex(face);
     if (k > 0)
-      for (const auto& s : face_solids(k)) source.solids.push_back(solids.FindIndex(s));
+      for (const auto& s : face_solids(k))
+        source.solids.push_back(solids.FindIndex(s));
     std::sort(source.solids.begin(), source.solids.end());
     soup.sources.push_back(std::move(source));
   }
@@ -1747,14 +1759,14 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
     int refused = 0;
     const int moved = snap_to_planes(soup, tolerance, planes_of, largest, refused);
     if (moved > 0)
-      soup.notes.push_back(fmt::format(
-          "{} of planar faces moved onto their planes, by at most {:.3g} (within the "
-          "tolerances of their B-rep vertices and edges)",
-          count_of(moved, "point", "points"), largest));
+      soup.notes.push_back(
+          fmt::format("{} of planar faces moved onto their planes, by at most {:.3g} (within the "
+                      "tolerances of their B-rep vertices and edges)",
+                      count_of(moved, "point", "points"), largest));
     if (refused > 0)
-      soup.notes.push_back(fmt::format(
-          "{} off their planar faces by more than their B-rep tolerance: left there",
-          count_of(refused, "point is", "points are")));
+      soup.notes.push_back(
+          fmt::format("{} off their planar faces by more than their B-rep tolerance: left there",
+                      count_of(refused, "point is", "points are")));
   }
 
   // --- the faces into the soup: one polygon per triangle (plc_builder merges a planar face's

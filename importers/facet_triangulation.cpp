@@ -3,9 +3,9 @@
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
-#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 
 #include <fmt/format.h>
 
@@ -26,7 +26,8 @@ using Fb = CGAL::Constrained_triangulation_face_base_2<K, Fbb>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
 // Any intersection of constraints other than at shared vertices is an invalid facet: make CGAL
 // throw rather than insert a Steiner point.
-using Cdt = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::No_constraint_intersection_tag>;
+using Cdt =
+    CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::No_constraint_intersection_tag>;
 
 // Which coordinate to drop: the normal's largest component; `flip` when the projection mirrors.
 struct Projection {
@@ -34,9 +35,12 @@ struct Projection {
   bool flip = false;
   K::Point_2 operator()(const Point3& p) const {
     switch (drop) {
-    case 0: return {p.y, p.z};
-    case 1: return {p.z, p.x};
-    default: return {p.x, p.y};
+    case 0:
+      return {p.y, p.z};
+    case 1:
+      return {p.z, p.x};
+    default:
+      return {p.x, p.y};
     }
   }
 };
@@ -77,7 +81,8 @@ void flood(Cdt::Face_handle start, int state) {
 
 // Marks the faces of `cdt` outside (exterior, or reached from a hole point) and inside.
 void mark_domain(Cdt& cdt, const std::vector<K::Point_2>& holes) {
-  for (auto f : cdt.all_face_handles()) f->info().state = 0;
+  for (auto f : cdt.all_face_handles())
+    f->info().state = 0;
   flood(cdt.infinite_face(), 1);
   // Faces around the infinite vertex that the flood did not reach through the hull edges.
   for (auto f : cdt.all_face_handles())
@@ -105,9 +110,11 @@ Point3 newell_normal(const std::vector<Point3>& loop) {
   return n;
 }
 
-bool triangulate_polygon_3d(const std::vector<Point3>& loop, std::vector<std::array<std::size_t, 3>>& tris) {
+bool triangulate_polygon_3d(const std::vector<Point3>& loop,
+                            std::vector<std::array<std::size_t, 3>>& tris) {
   std::vector<K::Point_3> poly;
-  for (const auto& p : loop) poly.emplace_back(p.x, p.y, p.z);
+  for (const auto& p : loop)
+    poly.emplace_back(p.x, p.y, p.z);
   struct Triple {
     int a, b, c;
     Triple(int x, int y, int z) : a(x), b(y), c(z) {}
@@ -117,7 +124,8 @@ bool triangulate_polygon_3d(const std::vector<Point3>& loop, std::vector<std::ar
   if (patch.size() + 2 != loop.size()) return false;
   tris.clear();
   for (const auto& t : patch)
-    tris.push_back({static_cast<std::size_t>(t.a), static_cast<std::size_t>(t.b), static_cast<std::size_t>(t.c)});
+    tris.push_back({static_cast<std::size_t>(t.a), static_cast<std::size_t>(t.b),
+                    static_cast<std::size_t>(t.c)});
   return true;
 }
 
@@ -151,10 +159,10 @@ std::vector<FacetTriangulation> triangulate_facets(const Plc& plc, std::vector<I
         }
       }
       if (collision) {
-        issues.push_back({"degenerate",
-                          describe_facet(plc, fi) +
-                              ": two of its corners coincide in the facet's plane",
-                          plc.points[f.polygons[0][0]]});
+        issues.push_back(
+            {"degenerate",
+             describe_facet(plc, fi) + ": two of its corners coincide in the facet's plane",
+             plc.points[f.polygons[0][0]]});
         continue;
       }
       for (const auto& poly : f.polygons) {
@@ -165,14 +173,16 @@ std::vector<FacetTriangulation> triangulate_facets(const Plc& plc, std::vector<I
           cdt.insert_constraint(pr(plc.points[poly[i]]), pr(plc.points[poly[(i + 1) % k]]));
       }
     } catch (const std::exception&) { // CGAL's Intersection_of_constraints_exception
-      issues.push_back({"intersection",
-                        describe_facet(plc, fi) +
-                            ": its boundary edges cross, overlap or pass through one of its corners",
-                        plc.points[f.polygons[0][0]]});
+      issues.push_back(
+          {"intersection",
+           describe_facet(plc, fi) +
+               ": its boundary edges cross, overlap or pass through one of its corners",
+           plc.points[f.polygons[0][0]]});
       continue;
     }
     std::vector<K::Point_2> holes;
-    for (const auto& h : f.holes) holes.push_back(pr(h));
+    for (const auto& h : f.holes)
+      holes.push_back(pr(h));
     mark_domain(cdt, holes);
     auto& tris = out[fi].triangles;
     for (auto face : cdt.finite_face_handles()) {
@@ -210,8 +220,8 @@ bool point_inside_loop(const std::vector<Point3>& loop, const Point3& normal, Po
   bool found = false;
   for (auto face : cdt.finite_face_handles()) {
     if (face->info().state != 2) continue;
-    const double a = std::fabs(CGAL::area(face->vertex(0)->point(), face->vertex(1)->point(),
-                                          face->vertex(2)->point()));
+    const double a = std::fabs(
+        CGAL::area(face->vertex(0)->point(), face->vertex(1)->point(), face->vertex(2)->point()));
     if (a <= best) continue;
     best = a;
     const Point3& p = loop[face->vertex(0)->info()];
@@ -227,7 +237,9 @@ namespace {
 Point3 cross(const Point3& a, const Point3& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-Point3 sub(const Point3& a, const Point3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+Point3 sub(const Point3& a, const Point3& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
 } // namespace
 
 double enclosed_volume(const Plc& plc, const std::vector<FacetTriangulation>& tri) {
@@ -251,8 +263,8 @@ double total_area(const Plc& plc, const std::vector<FacetTriangulation>& tri) {
   double area = 0;
   for (const auto& ft : tri) {
     for (const auto& t : ft.triangles) {
-      const Point3 n = cross(sub(plc.points[t[1]], plc.points[t[0]]),
-                             sub(plc.points[t[2]], plc.points[t[0]]));
+      const Point3 n =
+          cross(sub(plc.points[t[1]], plc.points[t[0]]), sub(plc.points[t[2]], plc.points[t[0]]));
       area += 0.5 * std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
     }
   }

@@ -30,7 +30,8 @@ bool point_inside_loop(const std::vector<Point3>& loop, const Point3& normal, Po
 
 /// Triangulates a closed polygon in space that need not be planar (CGAL's hole filling:
 /// triangles of least area, no new points); `tris` index into `loop`. False if it cannot.
-bool triangulate_polygon_3d(const std::vector<Point3>& loop, std::vector<std::array<std::size_t, 3>>& tris);
+bool triangulate_polygon_3d(const std::vector<Point3>& loop,
+                            std::vector<std::array<std::size_t, 3>>& tris);
 
 /// Half the width of the slab, normal to `normal`, that holds the points: their distance from
 /// the mid-plane of that slab.

@@ -29,7 +29,8 @@ namespace {
 
 std::string lower(std::string_view s) {
   std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (char& c : out)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return out;
 }
 
@@ -93,12 +94,12 @@ const Volume volume_sections[] = {
 /// An element read, its indices checked once the vertex count is known (a file may give its
 /// Vertices after its elements).
 struct Element {
-  std::size_t first;    ///< into `indices`
-  std::uint32_t count;  ///< 2, 3 or 4
+  std::size_t first;   ///< into `indices`
+  std::uint32_t count; ///< 2, 3 or 4
   long long ref;
   long line;
-  const char* kind;     ///< "triangle", ...
-  std::size_t number;   ///< 1-based within its section kind
+  const char* kind;   ///< "triangle", ...
+  std::size_t number; ///< 1-based within its section kind
 };
 
 class MeditReader {
@@ -163,7 +164,8 @@ public:
       }
     }
     if (!ended) sc_.fail("missing End (truncated file?)");
-    if (!sc_.at_end()) soup_.notes.push_back(fmt::format("ignored what follows End (from line {})", sc_.line()));
+    if (!sc_.at_end())
+      soup_.notes.push_back(fmt::format("ignored what follows End (from line {})", sc_.line()));
     if (!dimension_seen) sc_.fail_at(0, "no Dimension");
     if (!vertices_seen) sc_.fail_at(0, "no Vertices");
     if (triangles_.empty() && quadrilaterals_.empty())
@@ -200,14 +202,17 @@ private:
   }
 
   long long any_integer(const char* what) {
-    return sc_.integer(what, std::numeric_limits<long long>::min(), std::numeric_limits<long long>::max());
+    return sc_.integer(what, std::numeric_limits<long long>::min(),
+                       std::numeric_limits<long long>::max());
   }
 
   /// Runs `read_one(i)` for the n records of a section, naming the record in any error.
-  template <class F> void records(std::size_t n, const char* kind, std::size_t first_number, F read_one) {
+  template <class F>
+  void records(std::size_t n, const char* kind, std::size_t first_number, F read_one) {
     std::size_t i = 0;
     try {
-      for (; i < n; ++i) read_one(i);
+      for (; i < n; ++i)
+        read_one(i);
     } catch (const InputError& e) {
       throw InputError(e.kind(), e.file(), e.line(),
                        fmt::format("{} {}: {}", kind, first_number + i, e.message()));
@@ -249,7 +254,8 @@ private:
   void skip_volume(const std::string& word, const Volume& v) {
     std::size_t n = count(word, v.vertices + 1);
     records(n, v.name, 1, [&](std::size_t) {
-      for (int k = 0; k <= v.vertices; ++k) any_integer(k < v.vertices ? "vertex index" : "reference");
+      for (int k = 0; k <= v.vertices; ++k)
+        any_integer(k < v.vertices ? "vertex index" : "reference");
     });
     if (n > 0) soup_.notes.push_back(fmt::format("ignored {} {}: {}", n, v.name, v.read_instead));
   }
@@ -260,8 +266,10 @@ private:
     std::string what = word + " record";
     records(n, what.c_str(), 1, [&](std::size_t) {
       for (const char* c = record; *c; ++c) {
-        if (*c == 'i') any_integer("integer");
-        else sc_.real("real");
+        if (*c == 'i')
+          any_integer("integer");
+        else
+          sc_.real("real");
       }
     });
   }
@@ -283,14 +291,16 @@ private:
     for (std::uint32_t k = 0; k < e.count; ++k) {
       long long v = indices_[e.first + k];
       if (v < 1 || v > nv)
-        sc_.fail_at(e.line, fmt::format("{} {}: vertex index {} out of range [1, {}] (Medit indices "
-                                        "start at 1)",
-                                        e.kind, e.number, v, nv));
+        sc_.fail_at(e.line,
+                    fmt::format("{} {}: vertex index {} out of range [1, {}] (Medit indices "
+                                "start at 1)",
+                                e.kind, e.number, v, nv));
       loop.push_back(static_cast<std::uint32_t>(v - 1));
     }
     auto sorted = loop;
     std::sort(sorted.begin(), sorted.end());
-    auto distinct = static_cast<std::size_t>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
+    auto distinct =
+        static_cast<std::size_t>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
     // An edge needs two ends, a face three corners; a quadrilateral listing a vertex twice is
     // kept (as a surface mesh's polygon would be) and noted.
     if (distinct < std::min<std::size_t>(e.count, 3))
@@ -305,8 +315,10 @@ private:
       for (const auto& e : *faces) {
         SoupPolygon poly;
         poly.loops.push_back(checked_indices(e));
-        if (e.ref < std::numeric_limits<std::int32_t>::min() || e.ref > std::numeric_limits<std::int32_t>::max())
-          sc_.fail_at(e.line, fmt::format("{} {}: reference {} does not fit a 32-bit marker", e.kind, e.number, e.ref));
+        if (e.ref < std::numeric_limits<std::int32_t>::min() ||
+            e.ref > std::numeric_limits<std::int32_t>::max())
+          sc_.fail_at(e.line, fmt::format("{} {}: reference {} does not fit a 32-bit marker",
+                                          e.kind, e.number, e.ref));
         poly.marker = static_cast<std::int32_t>(e.ref);
         poly.source = source_of(e.ref);
         poly.line = e.line;
@@ -319,9 +331,10 @@ private:
       soup_.curves.push_back(std::move(curve));
     }
     if (repeating_ > 0)
-      soup_.notes.push_back(fmt::format("{} quadrilateral(s) list a vertex twice (the first at line "
-                                        "{}); they are kept as given",
-                                        repeating_, first_repeating_));
+      soup_.notes.push_back(
+          fmt::format("{} quadrilateral(s) list a vertex twice (the first at line "
+                      "{}); they are kept as given",
+                      repeating_, first_repeating_));
   }
 
   std::string path_;

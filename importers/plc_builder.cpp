@@ -15,10 +15,18 @@ namespace collarmesh::importers {
 
 namespace {
 
-Point3 sub(const Point3& a, const Point3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-double dot(const Point3& a, const Point3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-double norm(const Point3& a) { return std::sqrt(dot(a, a)); }
-Point3 scaled(const Point3& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+Point3 sub(const Point3& a, const Point3& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+double dot(const Point3& a, const Point3& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+double norm(const Point3& a) {
+  return std::sqrt(dot(a, a));
+}
+Point3 scaled(const Point3& a, double s) {
+  return {a.x * s, a.y * s, a.z * s};
+}
 
 std::uint64_t edge_key(PointId a, PointId b) {
   if (a > b) std::swap(a, b);
@@ -88,7 +96,8 @@ struct WorkPolygon {
 
 // Splits each closed loop where it visits a corner a second time: the stretch between the two
 // visits is a closed loop of its own.
-std::vector<std::vector<PointId>> split_at_repeated_corners(const std::vector<std::vector<PointId>>& loops) {
+std::vector<std::vector<PointId>>
+split_at_repeated_corners(const std::vector<std::vector<PointId>>& loops) {
   std::vector<std::vector<PointId>> out;
   for (const auto& loop : loops) {
     std::vector<PointId> path;
@@ -101,8 +110,10 @@ std::vector<std::vector<PointId>> split_at_repeated_corners(const std::vector<st
         continue;
       }
       const std::size_t from = it->second;
-      if (path.size() - from >= 3) out.emplace_back(path.begin() + static_cast<std::ptrdiff_t>(from), path.end());
-      for (std::size_t k = from + 1; k < path.size(); ++k) at.erase(path[k]);
+      if (path.size() - from >= 3)
+        out.emplace_back(path.begin() + static_cast<std::ptrdiff_t>(from), path.end());
+      for (std::size_t k = from + 1; k < path.size(); ++k)
+        at.erase(path[k]);
       path.resize(from + 1);
     }
     if (path.size() >= 3) out.push_back(std::move(path));
@@ -112,7 +123,9 @@ std::vector<std::vector<PointId>> split_at_repeated_corners(const std::vector<st
 
 } // namespace
 
-std::string format_point(const Point3& p) { return fmt::format("({:.9g}, {:.9g}, {:.9g})", p.x, p.y, p.z); }
+std::string format_point(const Point3& p) {
+  return fmt::format("({:.9g}, {:.9g}, {:.9g})", p.x, p.y, p.z);
+}
 
 std::string describe_facet(const Plc& plc, std::size_t f) {
   const Facet& facet = plc.facets[f];
@@ -120,8 +133,9 @@ std::string describe_facet(const Plc& plc, std::size_t f) {
   std::vector<std::string> parts;
   if (facet.source >= 0 && facet.source < static_cast<std::int32_t>(plc.sources.size())) {
     const Source& src = plc.sources[facet.source];
-    parts.push_back(src.name.empty() ? fmt::format("{} {}", to_string(src.kind), src.id)
-                                     : fmt::format("{} {} '{}'", to_string(src.kind), src.id, src.name));
+    parts.push_back(src.name.empty()
+                        ? fmt::format("{} {}", to_string(src.kind), src.id)
+                        : fmt::format("{} {} '{}'", to_string(src.kind), src.id, src.name));
   }
   if (facet.marker != 0) parts.push_back(fmt::format("marker {}", facet.marker));
   if (facet.line > 0) parts.push_back(fmt::format("line {}", facet.line));
@@ -133,7 +147,8 @@ std::string describe_facet(const Plc& plc, std::size_t f) {
   }
   if (!parts.empty()) {
     s += " (";
-    for (std::size_t i = 0; i < parts.size(); ++i) s += (i ? ", " : "") + parts[i];
+    for (std::size_t i = 0; i < parts.size(); ++i)
+      s += (i ? ", " : "") + parts[i];
     s += ")";
   }
   return s;
@@ -151,7 +166,8 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   plc.regions = soup.regions;
 
   Box3 box;
-  for (const auto& p : soup.points) box.add(p);
+  for (const auto& p : soup.points)
+    box.add(p);
   rep.diagonal = box.diagonal();
   rep.weld_tolerance_abs = options.weld_tolerance * rep.diagonal;
   rep.coplanar_tolerance_abs = options.coplanar_tolerance * rep.diagonal;
@@ -199,7 +215,8 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     std::vector<WorkPolygon> pieces;
     if (!soup.is_plc && wp.loops.size() == 1 && wp.loops[0].size() > 3) {
       std::vector<Point3> pts;
-      for (PointId v : wp.loops[0]) pts.push_back(welded[v]);
+      for (PointId v : wp.loops[0])
+        pts.push_back(welded[v]);
       const double dev = planarity_deviation(pts, newell_normal(pts));
       if (dev > rep.coplanar_tolerance_abs) {
         std::vector<std::array<std::size_t, 3>> tris;
@@ -219,7 +236,8 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     for (auto& piece : pieces) {
       if (!piece.loops.empty() && piece.loops[0].size() >= 3) {
         std::vector<Point3> pts;
-        for (PointId v : piece.loops[0]) pts.push_back(welded[v]);
+        for (PointId v : piece.loops[0])
+          pts.push_back(welded[v]);
         const Point3 n = newell_normal(pts);
         const double len = norm(n);
         if (len > 0) piece.normal = scaled(n, 1 / len);
@@ -236,7 +254,8 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     for (std::uint32_t i = 0; i < work.size(); ++i) {
       if (!work[i].mergeable) continue;
       const auto& l = work[i].loops[0];
-      for (std::size_t k = 0; k < l.size(); ++k) edge_polygons[edge_key(l[k], l[(k + 1) % l.size()])].push_back(i);
+      for (std::size_t k = 0; k < l.size(); ++k)
+        edge_polygons[edge_key(l[k], l[(k + 1) % l.size()])].push_back(i);
     }
     // Edges that also bound an unmergeable polygon count for the "exactly two" rule too.
     for (std::uint32_t i = 0; i < work.size(); ++i) {
@@ -294,9 +313,11 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       }
     }
     std::sort(members.begin(), members.end());
-    for (auto m : members) facet.input_polygons.push_back(work[m].origin);
-    facet.input_polygons.erase(std::unique(facet.input_polygons.begin(), facet.input_polygons.end()),
-                               facet.input_polygons.end());
+    for (auto m : members)
+      facet.input_polygons.push_back(work[m].origin);
+    facet.input_polygons.erase(
+        std::unique(facet.input_polygons.begin(), facet.input_polygons.end()),
+        facet.input_polygons.end());
     if (members.size() == 1) {
       facet.polygons = work[seed].loops;
       facet.holes = sp.hole_points;
@@ -306,7 +327,8 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       std::unordered_map<std::uint64_t, int> count;
       for (auto m : members) {
         const auto& l = work[m].loops[0];
-        for (std::size_t k = 0; k < l.size(); ++k) ++count[edge_key(l[k], l[(k + 1) % l.size()])];
+        for (std::size_t k = 0; k < l.size(); ++k)
+          ++count[edge_key(l[k], l[(k + 1) % l.size()])];
       }
       std::multimap<PointId, PointId> out_edges;
       for (auto m : members) {
@@ -344,7 +366,8 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
             double best = 1e9;
             for (auto it = range.first; it != range.second; ++it) {
               double cw = back - angle_of(cur, it->second);
-              while (cw <= 0) cw += 2 * M_PI;
+              while (cw <= 0)
+                cw += 2 * M_PI;
               if (cw < best) {
                 best = cw;
                 pick = it;
@@ -365,7 +388,8 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       std::vector<double> area(loops.size());
       for (std::size_t i = 0; i < loops.size(); ++i) {
         std::vector<Point3> pts;
-        for (PointId v : loops[i]) pts.push_back(welded[v]);
+        for (PointId v : loops[i])
+          pts.push_back(welded[v]);
         area[i] = 0.5 * dot(newell_normal(pts), n);
       }
       std::size_t outer = std::max_element(area.begin(), area.end()) - area.begin();
@@ -375,14 +399,16 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         facet.polygons.push_back(loops[i]);
         if (area[i] < 0) {
           std::vector<Point3> pts;
-          for (PointId v : loops[i]) pts.push_back(welded[v]);
+          for (PointId v : loops[i])
+            pts.push_back(welded[v]);
           Point3 h;
           if (point_inside_loop(pts, n, h)) facet.holes.push_back(h);
         }
       }
     }
     for (const auto& l : facet.polygons)
-      for (PointId v : l) used_point[v] = boundary_point[v] = 1;
+      for (PointId v : l)
+        used_point[v] = boundary_point[v] = 1;
     for (auto m : members)
       for (const auto& l : work[m].loops)
         for (PointId v : l)
@@ -422,8 +448,10 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
 
   // 5. Keep used points (and, for PLC files, the isolated point features), renumbered.
   std::vector<PointId> renumber(welded.size(), static_cast<PointId>(-1));
-  for (PointId v : loose_points) used_point[v] = 1;
-  for (const auto& s : loose_segments) used_point[s.first] = used_point[s.second] = 1;
+  for (PointId v : loose_points)
+    used_point[v] = 1;
+  for (const auto& s : loose_segments)
+    used_point[s.first] = used_point[s.second] = 1;
   for (std::size_t i = 0; i < welded.size(); ++i) {
     if (used_point[i] == 2) {
       ++rep.interior_points_removed;
@@ -442,11 +470,13 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   if (!soup.point_markers.empty()) {
     plc.point_markers.assign(plc.points.size(), 0);
     for (std::size_t i = 0; i < soup.points.size(); ++i)
-      if (renumber[wmap[i]] != PointId(-1)) plc.point_markers[renumber[wmap[i]]] = soup.point_markers[i];
+      if (renumber[wmap[i]] != PointId(-1))
+        plc.point_markers[renumber[wmap[i]]] = soup.point_markers[i];
   }
   for (auto& f : plc.facets)
     for (auto& l : f.polygons)
-      for (auto& v : l) v = renumber[v];
+      for (auto& v : l)
+        v = renumber[v];
 
   // 6. Segments: every facet boundary edge, every loose segment and curve piece, once.
   std::map<std::uint64_t, std::size_t> seg_index;
@@ -460,9 +490,11 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     for (const auto& l : f.polygons) {
       if (l.size() < 2) continue;
       const std::size_t edges = l.size() == 2 ? 1 : l.size();
-      for (std::size_t k = 0; k < edges; ++k) add_segment(l[k], l[(k + 1) % l.size()]);
+      for (std::size_t k = 0; k < edges; ++k)
+        add_segment(l[k], l[(k + 1) % l.size()]);
     }
-  for (const auto& [a, b] : loose_segments) add_segment(renumber[a], renumber[b]);
+  for (const auto& [a, b] : loose_segments)
+    add_segment(renumber[a], renumber[b]);
   for (const auto& [key, source] : curve_pieces) {
     const PointId a = renumber[key >> 32], b = renumber[key & 0xffffffffu];
     const std::size_t before = plc.segments.size();

@@ -41,14 +41,14 @@ struct BuildReport {
   bool merged_coplanar = false;
   std::size_t input_points = 0;
   std::size_t input_polygons = 0;
-  std::size_t points_welded = 0;          ///< input points that became another point
-  std::size_t repeated_corners_removed = 0; ///< a corner repeated next to itself in a polygon
-  std::size_t polygons_merged = 0;        ///< input polygons that joined a facet of several
+  std::size_t points_welded = 0;             ///< input points that became another point
+  std::size_t repeated_corners_removed = 0;  ///< a corner repeated next to itself in a polygon
+  std::size_t polygons_merged = 0;           ///< input polygons that joined a facet of several
   std::size_t non_planar_polygons_split = 0; ///< surface mesh polygons split into triangles
   double max_split_deviation = 0;            ///< their largest distance from a plane
-  std::size_t interior_points_removed = 0;  ///< points inside merged facets, on no boundary
-  std::size_t unused_points_removed = 0;    ///< surface mesh points no polygon uses
-  std::size_t isolated_points = 0;          ///< point features kept (PLC formats)
+  std::size_t interior_points_removed = 0;   ///< points inside merged facets, on no boundary
+  std::size_t unused_points_removed = 0;     ///< surface mesh points no polygon uses
+  std::size_t isolated_points = 0;           ///< point features kept (PLC formats)
   std::size_t curve_segments_off_facets = 0;
 };
 

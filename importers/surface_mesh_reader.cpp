@@ -76,12 +76,18 @@ namespace OMIO = OpenMesh::IO;
 // ---------------------------------------------------------------------------------------------
 // Text helpers
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
-bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
+}
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+}
 
 std::string_view trim(std::string_view s) {
-  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  while (!s.empty() && is_space(s.front()))
+    s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back()))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -89,9 +95,11 @@ std::vector<std::string_view> split_words(std::string_view s) {
   std::vector<std::string_view> words;
   std::size_t i = 0;
   while (i < s.size()) {
-    while (i < s.size() && is_space(s[i])) ++i;
+    while (i < s.size() && is_space(s[i]))
+      ++i;
     std::size_t start = i;
-    while (i < s.size() && !is_space(s[i])) ++i;
+    while (i < s.size() && !is_space(s[i]))
+      ++i;
     if (i > start) words.push_back(s.substr(start, i - start));
   }
   return words;
@@ -99,7 +107,8 @@ std::vector<std::string_view> split_words(std::string_view s) {
 
 std::string lower(std::string_view s) {
   std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (char& c : out)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return out;
 }
 
@@ -113,8 +122,10 @@ std::string quote_word(std::string_view word) {
       break;
     }
     auto u = static_cast<unsigned char>(c);
-    if (u >= 0x20 && u < 0x7f) out += c;
-    else out += fmt::format("\\x{:02x}", u);
+    if (u >= 0x20 && u < 0x7f)
+      out += c;
+    else
+      out += fmt::format("\\x{:02x}", u);
   }
   return out + "'";
 }
@@ -125,17 +136,20 @@ bool is_finite_decimal(std::string_view tok) {
   std::size_t i = 0;
   if (i < tok.size() && (tok[i] == '+' || tok[i] == '-')) ++i;
   std::size_t digits = 0;
-  while (i < tok.size() && std::isdigit(static_cast<unsigned char>(tok[i]))) ++i, ++digits;
+  while (i < tok.size() && std::isdigit(static_cast<unsigned char>(tok[i])))
+    ++i, ++digits;
   if (i < tok.size() && tok[i] == '.') {
     ++i;
-    while (i < tok.size() && std::isdigit(static_cast<unsigned char>(tok[i]))) ++i, ++digits;
+    while (i < tok.size() && std::isdigit(static_cast<unsigned char>(tok[i])))
+      ++i, ++digits;
   }
   if (digits == 0) return false;
   if (i < tok.size() && (tok[i] == 'e' || tok[i] == 'E')) {
     ++i;
     if (i < tok.size() && (tok[i] == '+' || tok[i] == '-')) ++i;
     std::size_t exp_digits = 0;
-    while (i < tok.size() && std::isdigit(static_cast<unsigned char>(tok[i]))) ++i, ++exp_digits;
+    while (i < tok.size() && std::isdigit(static_cast<unsigned char>(tok[i])))
+      ++i, ++exp_digits;
     if (exp_digits == 0) return false;
   }
   if (i != tok.size()) return false;
@@ -146,7 +160,9 @@ bool is_finite_decimal(std::string_view tok) {
 }
 
 /// The value std::istream >> float gives for a token is_finite_decimal() accepted.
-float to_float(std::string_view tok) { return std::strtof(std::string(tok).c_str(), nullptr); }
+float to_float(std::string_view tok) {
+  return std::strtof(std::string(tok).c_str(), nullptr);
+}
 
 /// A whole token as a signed integer in [lo, hi].
 bool to_integer(std::string_view tok, long long lo, long long hi, long long& value) {
@@ -196,12 +212,15 @@ std::vector<std::string_view> split_lines(std::string_view text) {
 /// Where a reader stopped, said for a message: the word there, or the end of the file.
 std::string what_is_at(std::string_view text, std::size_t pos) {
   std::size_t p = pos;
-  while (p < text.size() && is_space(text[p])) ++p;
+  while (p < text.size() && is_space(text[p]))
+    ++p;
   if (p >= text.size()) return "the end of the file";
   std::size_t start = p;
-  while (start > 0 && !is_space(text[start - 1])) --start;
+  while (start > 0 && !is_space(text[start - 1]))
+    --start;
   std::size_t end = p;
-  while (end < text.size() && !is_space(text[end])) ++end;
+  while (end < text.size() && !is_space(text[end]))
+    ++end;
   return quote_word(text.substr(start, end - start));
 }
 
@@ -253,8 +272,10 @@ struct MessageRelay {
   std::ostream* forward = nullptr;
   std::string* capture = nullptr;
   MessageRelay& operator<<(const std::string& s) {
-    if (capture) *capture += s;
-    else if (forward) *forward << s;
+    if (capture)
+      *capture += s;
+    else if (forward)
+      *forward << s;
     return *this;
   }
 };
@@ -287,10 +308,14 @@ public:
     ::omlog().flush();
     relays_.err.capture = nullptr;
     relays_.log.capture = nullptr;
-    if (err_enabled_) ::omerr().enable();
-    else ::omerr().disable();
-    if (log_enabled_) ::omlog().enable();
-    else ::omlog().disable();
+    if (err_enabled_)
+      ::omerr().enable();
+    else
+      ::omerr().disable();
+    if (log_enabled_)
+      ::omlog().enable();
+    else
+      ::omlog().disable();
   }
   OpenMeshMessages(const OpenMeshMessages&) = delete;
   OpenMeshMessages& operator=(const OpenMeshMessages&) = delete;
@@ -370,7 +395,8 @@ public:
     vertex_pending = false;
   }
   OM::FaceHandle add_face(const VHandles& vhs) override {
-    for (auto vh : vhs) indices.push_back(vh.idx());
+    for (auto vh : vhs)
+      indices.push_back(vh.idx());
     face_start.push_back(indices.size());
     if (buffer_) face_end_offset.push_back(buffer_->position());
     return OM::FaceHandle(static_cast<int>(n_faces_read() - 1));
@@ -386,8 +412,10 @@ public:
   size_t n_faces() const override { return n_faces_read(); }
   size_t n_edges() const override { return 0; }
 
-  void add_face_texcoords(OM::FaceHandle, OM::VertexHandle, const std::vector<OM::Vec2f>&) override {}
-  void add_face_texcoords(OM::FaceHandle, OM::VertexHandle, const std::vector<OM::Vec3f>&) override {}
+  void add_face_texcoords(OM::FaceHandle, OM::VertexHandle,
+                          const std::vector<OM::Vec2f>&) override {}
+  void add_face_texcoords(OM::FaceHandle, OM::VertexHandle,
+                          const std::vector<OM::Vec3f>&) override {}
   void set_face_texindex(OM::FaceHandle, int) override {}
   void set_halfedge(OM::VertexHandle, OM::HalfedgeHandle) override {}
   void set_normal(OM::VertexHandle, const OM::Vec3f&) override {}
@@ -429,10 +457,10 @@ private:
 
 /// What became of one OpenMesh read from a stream of ours.
 struct StreamRead {
-  bool ok = false;         ///< the reader returned true
-  bool stopped = false;    ///< a read on the stream failed and stopped the reader
+  bool ok = false;      ///< the reader returned true
+  bool stopped = false; ///< a read on the stream failed and stopped the reader
   std::size_t stopped_at = 0;
-  std::string messages;    ///< OpenMesh's error output
+  std::string messages; ///< OpenMesh's error output
 };
 
 /// Runs OpenMesh's reader for `ext` on `bytes` with exceptions on, so that it stops at the
@@ -468,7 +496,8 @@ void fill_soup(const std::string& path, SoupImporter& im, const std::vector<long
   for (std::size_t i = 0; i < nv; ++i) {
     const auto& p = im.points[i];
     if (!is_finite(p))
-      malformed(path, 0, fmt::format("vertex {}: coordinate is not finite ({}, {}, {})", i, p.x, p.y, p.z));
+      malformed(path, 0,
+                fmt::format("vertex {}: coordinate is not finite ({}, {}, {})", i, p.x, p.y, p.z));
   }
   std::size_t nf = im.n_faces_read();
   std::size_t repeating = 0, first_repeating = 0;
@@ -493,10 +522,12 @@ void fill_soup(const std::string& path, SoupImporter& im, const std::vector<long
     }
     sorted.assign(im.indices.begin() + b, im.indices.begin() + e);
     std::sort(sorted.begin(), sorted.end());
-    auto distinct = static_cast<std::size_t>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
+    auto distinct =
+        static_cast<std::size_t>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
     if (distinct < 3)
-      malformed(path, line,
-                fmt::format("face {}: only {} distinct vertices (a face needs at least 3)", f, distinct));
+      malformed(
+          path, line,
+          fmt::format("face {}: only {} distinct vertices (a face needs at least 3)", f, distinct));
     if (distinct < n && repeating++ == 0) first_repeating = f;
     poly.line = line;
     soup.polygons.push_back(std::move(poly));
@@ -553,19 +584,22 @@ OffHeader read_off_header(const std::string& path, std::string_view data) {
                           "STOFF, ..., optionally followed by BINARY)",
                           quote_word(line)));
   if (dim_not_3)
-    malformed(path, 1, fmt::format("header {}: OpenMesh's OFF reader reads only 3D points "
-                                   "(no 4OFF or nOFF)",
-                                   quote_word(line)));
+    malformed(path, 1,
+              fmt::format("header {}: OpenMesh's OFF reader reads only 3D points "
+                          "(no 4OFF or nOFF)",
+                          quote_word(line)));
   auto rest = trim(p.substr(3));
   if (rest == "BINARY") {
     h.binary = true;
   } else if (!rest.empty()) {
     if (std::isdigit(static_cast<unsigned char>(rest[0])))
-      malformed(path, 1, "the counts must be on the line after the OFF header: OpenMesh's OFF "
-                         "reader skips the rest of the header line");
+      malformed(path, 1,
+                "the counts must be on the line after the OFF header: OpenMesh's OFF "
+                "reader skips the rest of the header line");
     malformed(path, 1, fmt::format("unexpected {} after the OFF header", quote_word(rest)));
   }
-  if (eol == std::string_view::npos) malformed(path, 1, "no vertex and face counts after the header");
+  if (eol == std::string_view::npos)
+    malformed(path, 1, "no vertex and face counts after the header");
   std::size_t pos = eol + 1;
   if (h.binary) {
     if (data.size() - pos < 12) malformed(path, 2, "binary OFF: the file ends inside the counts");
@@ -583,16 +617,19 @@ OffHeader read_off_header(const std::string& path, std::string_view data) {
   long line_no = 2;
   while (pos < data.size()) {
     auto end = data.find('\n', pos);
-    auto l = trim(data.substr(pos, end == std::string_view::npos ? std::string_view::npos : end - pos));
+    auto l =
+        trim(data.substr(pos, end == std::string_view::npos ? std::string_view::npos : end - pos));
     if (!l.empty()) {
       auto words = split_words(l);
       long long v[3];
       bool ok = words.size() == 3;
-      for (std::size_t i = 0; ok && i < 3; ++i) ok = to_integer(words[i], 0, 0xffffffffLL, v[i]);
+      for (std::size_t i = 0; ok && i < 3; ++i)
+        ok = to_integer(words[i], 0, 0xffffffffLL, v[i]);
       if (!ok) {
         if (l[0] == '#')
-          malformed(path, line_no, "expected the vertex, face and edge counts, found a comment: "
-                                   "OpenMesh's OFF reader does not allow comments");
+          malformed(path, line_no,
+                    "expected the vertex, face and edge counts, found a comment: "
+                    "OpenMesh's OFF reader does not allow comments");
         malformed(path, line_no,
                   fmt::format("expected the vertex, face and edge counts (three integers on one "
                               "line), found {}",
@@ -619,8 +656,9 @@ SurfaceSoup read_off(const std::string& path, std::string& data) {
   OpenMeshMessages messages;
   // Sets the reader's idea of the file's variant (colours, normals, binary) from its header.
   if (!OMIO::OFFReader().can_u_read(path))
-    malformed(path, 1, "OpenMesh's OFF reader does not accept the header" +
-                           openmesh_said(messages.errors()));
+    malformed(path, 1,
+              "OpenMesh's OFF reader does not accept the header" +
+                  openmesh_said(messages.errors()));
   MemoryBuffer buffer(data);
   SoupImporter im(h.binary ? nullptr : &buffer);
   StreamRead r = read_stream(".off", im, buffer, messages);
@@ -641,7 +679,8 @@ SurfaceSoup read_off(const std::string& path, std::string& data) {
       face_lines.push_back(line_at(at));
       if (h.colors) continue;
       std::size_t p = at;
-      while (p < data.size() && is_blank(data[p])) ++p;
+      while (p < data.size() && is_blank(data[p]))
+        ++p;
       if (p < data.size() && data[p] != '\n')
         malformed(path, face_lines.back(),
                   fmt::format("face {}: {} after its {} vertex indices: OpenMesh's OFF reader "
@@ -653,15 +692,17 @@ SurfaceSoup read_off(const std::string& path, std::string& data) {
     // file with one reads as faces of no vertices.
     for (std::size_t f = 0; f < nf; ++f)
       if (im.face_start[f + 1] - im.face_start[f] < 3)
-        malformed(path, 0, fmt::format("face {}: {} vertices: OpenMesh's binary OFF reader expects no "
-                                       "colour count after a face's indices",
-                                       f, im.face_start[f + 1] - im.face_start[f]));
+        malformed(path, 0,
+                  fmt::format("face {}: {} vertices: OpenMesh's binary OFF reader expects no "
+                              "colour count after a face's indices",
+                              f, im.face_start[f + 1] - im.face_start[f]));
   }
   if (r.stopped && !complete) {
     // The element the reader was in when its stream failed.
-    std::string element = nv < h.vertices ? fmt::format("vertex {}", nv)
-                                          : fmt::format("face {}", nf);
-    std::string found = h.binary ? std::string("the end of the file") : what_is_at(data, r.stopped_at);
+    std::string element =
+        nv < h.vertices ? fmt::format("vertex {}", nv) : fmt::format("face {}", nf);
+    std::string found =
+        h.binary ? std::string("the end of the file") : what_is_at(data, r.stopped_at);
     if (found == "the end of the file")
       malformed(path, line_at(r.stopped_at),
                 fmt::format("{}: unexpected end of file (the header declares {} vertices and {} "
@@ -670,7 +711,8 @@ SurfaceSoup read_off(const std::string& path, std::string& data) {
     malformed(path, line_at(r.stopped_at),
               fmt::format("{}: OpenMesh's OFF reader cannot read {} as a number", element, found));
   }
-  if (!r.ok && !r.stopped) malformed(path, 0, "OpenMesh's OFF reader failed" + openmesh_said(r.messages));
+  if (!r.ok && !r.stopped)
+    malformed(path, 0, "OpenMesh's OFF reader failed" + openmesh_said(r.messages));
   if (!complete)
     malformed(path, h.counts_line,
               fmt::format("the header declares {} vertices and {} faces, but {} and {} were read",
@@ -679,7 +721,8 @@ SurfaceSoup read_off(const std::string& path, std::string& data) {
     // Anything after the declared faces means the header declares too few.
     std::size_t p = r.stopped_at;
     if (!h.binary)
-      while (p < data.size() && is_space(data[p])) ++p;
+      while (p < data.size() && is_space(data[p]))
+        ++p;
     if (p < data.size())
       malformed(path, line_at(p),
                 h.binary ? fmt::format("{} bytes after the {} faces the header declares",
@@ -714,8 +757,8 @@ struct PlyHeader {
 };
 
 bool ply_scalar_type(std::string_view t) {
-  static const char* types[] = {"int8",  "uint8",  "char",  "uchar",   "int16", "uint16",
-                                "short", "ushort", "int32", "uint32",  "int",   "uint",
+  static const char* types[] = {"int8",  "uint8",   "char",   "uchar",  "int16", "uint16",
+                                "short", "ushort",  "int32",  "uint32", "int",   "uint",
                                 "float", "float32", "double", "float64"};
   for (const char* k : types)
     if (t == k) return true;
@@ -729,21 +772,25 @@ PlyHeader read_ply_header(const std::string& path, std::string_view data) {
   bool ended = false;
   while (pos < data.size()) {
     auto end = data.find('\n', pos);
-    std::string_view raw = data.substr(pos, end == std::string_view::npos ? std::string_view::npos : end - pos);
+    std::string_view raw =
+        data.substr(pos, end == std::string_view::npos ? std::string_view::npos : end - pos);
     pos = end == std::string_view::npos ? data.size() : end + 1;
     ++line_no;
     auto l = trim(raw);
     auto w = split_words(l);
     if (line_no == 1) {
       if (l != "ply" && l != "PLY")
-        malformed(path, 1, fmt::format("not a PLY file: the first line is {} (expected 'ply')", quote_word(l)));
+        malformed(
+            path, 1,
+            fmt::format("not a PLY file: the first line is {} (expected 'ply')", quote_word(l)));
       continue;
     }
     if (line_no == 2) {
       if (w.size() != 3 || w[0] != "format")
-        malformed(path, 2, fmt::format("expected 'format <ascii|binary_little_endian|"
-                                       "binary_big_endian> 1.0', found {}",
-                                       quote_word(l)));
+        malformed(path, 2,
+                  fmt::format("expected 'format <ascii|binary_little_endian|"
+                              "binary_big_endian> 1.0', found {}",
+                              quote_word(l)));
       if (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian")
         malformed(path, 2, fmt::format("unknown PLY format {}", quote_word(w[1])));
       h.format = std::string(w[1]);
@@ -754,7 +801,8 @@ PlyHeader read_ply_header(const std::string& path, std::string_view data) {
     if (w.empty()) continue;
     if (w[0] == "comment" || w[0] == "obj_info") continue;
     if (w[0] == "end_header") {
-      if (w.size() != 1) malformed(path, line_no, fmt::format("unexpected {} after end_header", quote_word(w[1])));
+      if (w.size() != 1)
+        malformed(path, line_no, fmt::format("unexpected {} after end_header", quote_word(w[1])));
       h.body = pos;
       h.end_line = line_no;
       ended = true;
@@ -763,9 +811,11 @@ PlyHeader read_ply_header(const std::string& path, std::string_view data) {
     if (w[0] == "element") {
       long long count = 0;
       if (w.size() != 3 || !to_integer(w[2], 0, 0xffffffffLL, count))
-        malformed(path, line_no, fmt::format("expected 'element <name> <count>', found {}", quote_word(l)));
+        malformed(path, line_no,
+                  fmt::format("expected 'element <name> <count>', found {}", quote_word(l)));
       for (const auto& e : h.elements)
-        if (e.name == w[1]) malformed(path, line_no, fmt::format("a second element {}", quote_word(w[1])));
+        if (e.name == w[1])
+          malformed(path, line_no, fmt::format("a second element {}", quote_word(w[1])));
       PlyElement e;
       e.name = std::string(w[1]);
       e.count = static_cast<std::uint64_t>(count);
@@ -786,7 +836,8 @@ PlyHeader read_ply_header(const std::string& path, std::string_view data) {
       } else if (w.size() == 3 && w[1] != "list") {
         p.type = std::string(w[1]);
         p.name = std::string(w[2]);
-        if (!ply_scalar_type(p.type)) malformed(path, line_no, fmt::format("unknown type {}", quote_word(w[1])));
+        if (!ply_scalar_type(p.type))
+          malformed(path, line_no, fmt::format("unknown type {}", quote_word(w[1])));
       } else {
         malformed(path, line_no,
                   fmt::format("expected 'property <type> <name>' or 'property list <type> <type> "
@@ -794,7 +845,8 @@ PlyHeader read_ply_header(const std::string& path, std::string_view data) {
                               quote_word(l)));
       }
       for (const auto& q : h.elements.back().properties)
-        if (q.name == p.name) malformed(path, line_no, fmt::format("a second property {}", quote_word(p.name)));
+        if (q.name == p.name)
+          malformed(path, line_no, fmt::format("a second property {}", quote_word(p.name)));
       h.elements.back().properties.push_back(std::move(p));
       continue;
     }
@@ -806,7 +858,9 @@ PlyHeader read_ply_header(const std::string& path, std::string_view data) {
   bool face_seen = false;
   for (const auto& e : h.elements) {
     if (e.count > 0 && e.properties.empty() && !face_seen)
-      malformed(path, e.line, fmt::format("element {} has {} items but no properties", quote_word(e.name), e.count));
+      malformed(
+          path, e.line,
+          fmt::format("element {} has {} items but no properties", quote_word(e.name), e.count));
     if (e.name == "vertex") {
       int x = 0, y = 0, z = 0;
       for (const auto& p : e.properties) {
@@ -814,9 +868,10 @@ PlyHeader read_ply_header(const std::string& path, std::string_view data) {
         y += p.name == "y";
         z += p.name == "z";
         if (p.list && !face_seen)
-          malformed(path, e.line, fmt::format("list property {} in element vertex: OpenMesh's PLY "
-                                              "reader cannot read it",
-                                              quote_word(p.name)));
+          malformed(path, e.line,
+                    fmt::format("list property {} in element vertex: OpenMesh's PLY "
+                                "reader cannot read it",
+                                quote_word(p.name)));
       }
       if (x != 1 || y != 1 || z != 1)
         malformed(path, e.line, "element vertex needs properties x, y and z");
@@ -828,21 +883,25 @@ PlyHeader read_ply_header(const std::string& path, std::string_view data) {
         vertex_before |= f.name == "vertex";
       }
       if (!vertex_before)
-        malformed(path, e.line, "element face before element vertex: OpenMesh's PLY reader stops "
-                                "after the faces");
+        malformed(path, e.line,
+                  "element face before element vertex: OpenMesh's PLY reader stops "
+                  "after the faces");
       bool indices = false;
       for (std::size_t i = 0; i < e.properties.size(); ++i) {
         const auto& p = e.properties[i];
         bool is_indices = p.name == "vertex_indices" || p.name == "vertex_index";
         if (is_indices && !p.list)
-          malformed(path, e.line, fmt::format("face property {} is not a list", quote_word(p.name)));
+          malformed(path, e.line,
+                    fmt::format("face property {} is not a list", quote_word(p.name)));
         if (is_indices && i != 0)
-          malformed(path, e.line, "face properties before vertex_indices: OpenMesh's PLY reader "
-                                  "would skip them and mis-read the faces");
+          malformed(path, e.line,
+                    "face properties before vertex_indices: OpenMesh's PLY reader "
+                    "would skip them and mis-read the faces");
         if (p.list && !is_indices && p.name != "texcoord")
-          malformed(path, e.line, fmt::format("list property {} in element face: OpenMesh's PLY "
-                                              "reader cannot read it",
-                                              quote_word(p.name)));
+          malformed(path, e.line,
+                    fmt::format("list property {} in element face: OpenMesh's PLY "
+                                "reader cannot read it",
+                                quote_word(p.name)));
         indices |= is_indices;
       }
       if (!indices) malformed(path, e.line, "element face has no vertex_indices list");
@@ -850,9 +909,10 @@ PlyHeader read_ply_header(const std::string& path, std::string_view data) {
       // Read before the faces, skipped one value per property.
       for (const auto& p : e.properties)
         if (p.list)
-          malformed(path, e.line, fmt::format("list property {} in element {}: OpenMesh's PLY "
-                                              "reader cannot skip it",
-                                              quote_word(p.name), quote_word(e.name)));
+          malformed(path, e.line,
+                    fmt::format("list property {} in element {}: OpenMesh's PLY "
+                                "reader cannot skip it",
+                                quote_word(p.name), quote_word(e.name)));
     }
   }
   return h;
@@ -866,8 +926,10 @@ std::string plain_ply_header(const PlyHeader& h) {
   for (const auto& e : h.elements) {
     s += fmt::format("element {} {}\n", e.name, e.count);
     for (const auto& p : e.properties) {
-      if (p.list) s += fmt::format("property list {} {} {}\n", p.index_type, p.type, p.name);
-      else s += fmt::format("property {} {}\n", p.type, p.name);
+      if (p.list)
+        s += fmt::format("property list {} {} {}\n", p.index_type, p.type, p.name);
+      else
+        s += fmt::format("property {} {}\n", p.type, p.name);
     }
   }
   return s + "end_header\n";
@@ -887,7 +949,8 @@ SurfaceSoup read_ply(const std::string& path, std::string& data) {
   if (!face) malformed(path, h.end_line, "no face element: no faces");
   bool double_coordinates = false;
   for (const auto& p : vertex->properties)
-    if ((p.name == "x" || p.name == "y" || p.name == "z") && (p.type == "double" || p.type == "float64"))
+    if ((p.name == "x" || p.name == "y" || p.name == "z") &&
+        (p.type == "double" || p.type == "float64"))
       double_coordinates = true;
 
   // What OpenMesh reads: the file itself for ASCII (with obj_info lines turned into comments
@@ -921,10 +984,13 @@ SurfaceSoup read_ply(const std::string& path, std::string& data) {
   std::size_t nv = im.points.size() - (im.vertex_pending ? 1 : 0), nf = im.n_faces_read();
   bool complete = nv == vertex->count && nf == face->count;
   if (r.stopped && !complete) {
-    std::string element = nv < vertex->count ? fmt::format("vertex {}", nv) : fmt::format("face {}", nf);
-    std::string found = h.binary ? std::string("the end of the file") : what_is_at(bytes, r.stopped_at);
+    std::string element =
+        nv < vertex->count ? fmt::format("vertex {}", nv) : fmt::format("face {}", nf);
+    std::string found =
+        h.binary ? std::string("the end of the file") : what_is_at(bytes, r.stopped_at);
     if (r.stopped_at < shift)
-      malformed(path, 0, "OpenMesh's PLY reader cannot read the header" + openmesh_said(r.messages));
+      malformed(path, 0,
+                "OpenMesh's PLY reader cannot read the header" + openmesh_said(r.messages));
     if (found == "the end of the file")
       malformed(path, line_at(r.stopped_at),
                 fmt::format("{}: unexpected end of file (the header declares {} vertices and {} "
@@ -933,7 +999,8 @@ SurfaceSoup read_ply(const std::string& path, std::string& data) {
     malformed(path, line_at(r.stopped_at),
               fmt::format("{}: OpenMesh's PLY reader cannot read {} as a number", element, found));
   }
-  if (!r.ok && !r.stopped) malformed(path, 0, "OpenMesh's PLY reader failed" + openmesh_said(r.messages));
+  if (!r.ok && !r.stopped)
+    malformed(path, 0, "OpenMesh's PLY reader failed" + openmesh_said(r.messages));
   if (!complete)
     malformed(path, vertex->count != nv ? vertex->line : face->line,
               fmt::format("the header declares {} vertices and {} faces, but {} and {} were read",
@@ -942,7 +1009,8 @@ SurfaceSoup read_ply(const std::string& path, std::string& data) {
   if (!r.stopped && &h.elements.back() == face) {
     std::size_t p = r.stopped_at;
     if (!h.binary)
-      while (p < bytes.size() && is_space(bytes[p])) ++p;
+      while (p < bytes.size() && is_space(bytes[p]))
+        ++p;
     if (p < bytes.size())
       malformed(path, line_at(p),
                 h.binary ? fmt::format("{} bytes after the {} faces the header declares",
@@ -952,7 +1020,8 @@ SurfaceSoup read_ply(const std::string& path, std::string& data) {
   }
   std::vector<long> face_lines;
   if (!h.binary)
-    for (std::size_t f = 0; f < nf; ++f) face_lines.push_back(line_at(im.face_end_offset[f]));
+    for (std::size_t f = 0; f < nf; ++f)
+      face_lines.push_back(line_at(im.face_end_offset[f]));
   fill_soup(path, im, face_lines, soup);
   if (!h.binary || double_coordinates) soup.notes.emplace_back(float_note());
   return soup;
@@ -987,31 +1056,37 @@ std::size_t check_ascii_stl(const std::string& path, std::string_view data,
     last_line = line_no;
     auto w = split_words(l);
     std::string key = lower(w[0]);
-    bool marks_triangle = l.find("outer") != std::string_view::npos || l.find("OUTER") != std::string_view::npos;
+    bool marks_triangle =
+        l.find("outer") != std::string_view::npos || l.find("OUTER") != std::string_view::npos;
     if (key == "outer") {
       if (!marks_triangle)
-        malformed(path, line_no, fmt::format("{}: OpenMesh's STL reader recognises 'outer loop' "
-                                             "only in lower or upper case",
-                                             quote_word(l)));
+        malformed(path, line_no,
+                  fmt::format("{}: OpenMesh's STL reader recognises 'outer loop' "
+                              "only in lower or upper case",
+                              quote_word(l)));
       if (!in_solid) malformed(path, line_no, "'outer loop' outside a solid");
       float corners[3][3];
       for (int k = 0; k < 3; ++k) {
         long vline = line_no + 1 + k;
         if (i + 1 + k >= lines.size())
-          malformed(path, vline - 1, fmt::format("triangle {}: unexpected end of file, expected "
-                                                 "'vertex x y z'",
-                                                 triangles));
+          malformed(path, vline - 1,
+                    fmt::format("triangle {}: unexpected end of file, expected "
+                                "'vertex x y z'",
+                                triangles));
         auto v = split_words(trim(lines[i + 1 + k]));
         if (v.empty() || lower(v[0]) != "vertex")
-          malformed(path, vline, fmt::format("triangle {}: expected 'vertex x y z' (corner {} of "
-                                             "3), found {}",
-                                             triangles, k + 1, quote_word(trim(lines[i + 1 + k]))));
+          malformed(path, vline,
+                    fmt::format("triangle {}: expected 'vertex x y z' (corner {} of "
+                                "3), found {}",
+                                triangles, k + 1, quote_word(trim(lines[i + 1 + k]))));
         if (v.size() != 4)
-          malformed(path, vline, fmt::format("triangle {}: a vertex line needs three coordinates", triangles));
+          malformed(path, vline,
+                    fmt::format("triangle {}: a vertex line needs three coordinates", triangles));
         for (int c = 0; c < 3; ++c) {
           if (!is_finite_decimal(v[1 + c]))
-            malformed(path, vline, fmt::format("triangle {}: coordinate {} is not a finite number",
-                                               triangles, quote_word(v[1 + c])));
+            malformed(path, vline,
+                      fmt::format("triangle {}: coordinate {} is not a finite number", triangles,
+                                  quote_word(v[1 + c])));
           corners[k][c] = to_float(v[1 + c]);
         }
       }
@@ -1022,9 +1097,10 @@ std::size_t check_ascii_stl(const std::string& path, std::string_view data,
       continue;
     }
     if (marks_triangle)
-      malformed(path, line_no, fmt::format("{}: OpenMesh's STL reader takes every line containing "
-                                           "'outer' for the start of a triangle",
-                                           quote_word(l)));
+      malformed(path, line_no,
+                fmt::format("{}: OpenMesh's STL reader takes every line containing "
+                            "'outer' for the start of a triangle",
+                            quote_word(l)));
     if (key == "solid") {
       if (in_solid) malformed(path, line_no, "'solid' inside a solid");
       in_solid = solid_seen = true;
@@ -1065,21 +1141,24 @@ SurfaceSoup read_stl(const std::string& path, std::string& data) {
       std::memcpy(c, data.data() + 84 + 50 * t + 12, sizeof c); // after the normal
       for (int k = 0; k < 3; ++k)
         if (!std::isfinite(c[k][0]) || !std::isfinite(c[k][1]) || !std::isfinite(c[k][2]))
-          malformed(path, 0, fmt::format("triangle {}: corner {} is not finite ({}, {}, {})", t,
-                                         k + 1, c[k][0], c[k][1], c[k][2]));
+          malformed(path, 0,
+                    fmt::format("triangle {}: corner {} is not finite ({}, {}, {})", t, k + 1,
+                                c[k][0], c[k][1], c[k][2]));
       if (degenerate(c)) dropped.push_back(t);
     }
   } else if (says_solid && !has_nul) {
     triangles = check_ascii_stl(path, data, dropped);
   } else if (data.size() < 84) {
-    malformed(path, 0, fmt::format("not an STL file: {} bytes, too short for a binary STL (84-byte "
-                                   "header) and not an ASCII STL (no 'solid' line)",
-                                   data.size()));
+    malformed(path, 0,
+              fmt::format("not an STL file: {} bytes, too short for a binary STL (84-byte "
+                          "header) and not an ASCII STL (no 'solid' line)",
+                          data.size()));
   } else {
-    malformed(path, 0, fmt::format("binary STL: the header declares {} triangles, which take 84 + "
-                                   "50 x {} = {} bytes, but the file has {} bytes",
-                                   declared, declared, 84 + 50 * static_cast<std::uint64_t>(declared),
-                                   data.size()));
+    malformed(path, 0,
+              fmt::format("binary STL: the header declares {} triangles, which take 84 + "
+                          "50 x {} = {} bytes, but the file has {} bytes",
+                          declared, declared, 84 + 50 * static_cast<std::uint64_t>(declared),
+                          data.size()));
   }
   if (triangles == 0) malformed(path, 0, "no faces");
   auto soup = new_soup(path, "stl");
@@ -1092,9 +1171,10 @@ SurfaceSoup read_stl(const std::string& path, std::string& data) {
   if (!ok) malformed(path, 0, "OpenMesh's STL reader failed" + openmesh_said(messages.errors()));
   std::size_t nf = im.n_faces_read();
   if (nf != triangles - dropped.size())
-    malformed(path, 0, fmt::format("OpenMesh's STL reader read {} triangles where the file has {} "
-                                   "({} with two equal corners)",
-                                   nf, triangles, dropped.size()));
+    malformed(path, 0,
+              fmt::format("OpenMesh's STL reader read {} triangles where the file has {} "
+                          "({} with two equal corners)",
+                          nf, triangles, dropped.size()));
   fill_soup(path, im, {}, soup);
   if (!dropped.empty()) {
     // The polygons' numbers are no longer the triangles': each keeps its triangle as source.
@@ -1137,10 +1217,11 @@ struct ObjScan {
 
 /// Statements of the OBJ format (and OpenMesh's `vc`) other than those the pre-scan reads.
 bool known_obj_statement(std::string_view w) {
-  static const char* known[] = {"vt", "vn", "vp", "vc", "s", "mg", "usemtl", "mtllib", "cstype",
-                                "deg", "bmat", "step", "parm", "trim", "hole", "scrv", "sp", "end",
-                                "con", "bevel", "c_interp", "d_interp", "lod", "shadow_obj",
-                                "trace_obj", "ctech", "stech", "maplib", "usemap", "call", "csh"};
+  static const char* known[] = {
+      "vt",        "vn",    "vp",    "vc",     "s",        "mg",       "usemtl", "mtllib",
+      "cstype",    "deg",   "bmat",  "step",   "parm",     "trim",     "hole",   "scrv",
+      "sp",        "end",   "con",   "bevel",  "c_interp", "d_interp", "lod",    "shadow_obj",
+      "trace_obj", "ctech", "stech", "maplib", "usemap",   "call",     "csh"};
   for (const char* k : known)
     if (w == k) return true;
   return false;
@@ -1158,13 +1239,16 @@ ObjScan scan_obj(const std::string& path, std::string_view data) {
     auto w = split_words(l);
     if (w[0] != "v") continue;
     long line_no = static_cast<long>(i) + 1;
-    if (l.back() == '\\') malformed(path, line_no, "line continuation ('\\'), which OpenMesh's OBJ reader does not read");
+    if (l.back() == '\\')
+      malformed(path, line_no,
+                "line continuation ('\\'), which OpenMesh's OBJ reader does not read");
     if (w.size() < 4)
       malformed(path, line_no, fmt::format("vertex {}: needs three coordinates", s.vertices));
     for (int c = 1; c <= 3; ++c)
       if (!is_finite_decimal(w[c]))
-        malformed(path, line_no, fmt::format("vertex {}: coordinate {} is not a finite number",
-                                             s.vertices, quote_word(w[c])));
+        malformed(path, line_no,
+                  fmt::format("vertex {}: coordinate {} is not a finite number", s.vertices,
+                              quote_word(w[c])));
     ++s.vertices;
   }
   std::unordered_map<std::string, std::int32_t> group_index;
@@ -1183,14 +1267,18 @@ ObjScan scan_obj(const std::string& path, std::string_view data) {
       group = name.empty() ? "default" : std::string(name);
     } else if (w[0] == "f") {
       std::size_t f = s.face_lines.size();
-      if (l.back() == '\\') malformed(path, line_no, "line continuation ('\\'), which OpenMesh's OBJ reader does not read");
+      if (l.back() == '\\')
+        malformed(path, line_no,
+                  "line continuation ('\\'), which OpenMesh's OBJ reader does not read");
       face.clear();
       for (std::size_t k = 1; k < w.size(); ++k) {
         auto slash = w[k].find('/');
         auto first = w[k].substr(0, slash);
         long long v = 0;
-        if (!to_integer(first, std::numeric_limits<int>::min() + 1LL, std::numeric_limits<int>::max(), v))
-          malformed(path, line_no, fmt::format("face {}: {} is not a vertex index", f, quote_word(w[k])));
+        if (!to_integer(first, std::numeric_limits<int>::min() + 1LL,
+                        std::numeric_limits<int>::max(), v))
+          malformed(path, line_no,
+                    fmt::format("face {}: {} is not a vertex index", f, quote_word(w[k])));
         long long resolved = v < 0 ? static_cast<long long>(vertices_so_far) + v + 1 : v;
         if (v == 0 || resolved < 1 || resolved > static_cast<long long>(s.vertices))
           malformed(path, line_no,
@@ -1200,12 +1288,15 @@ ObjScan scan_obj(const std::string& path, std::string_view data) {
         face.push_back(resolved);
       }
       if (face.size() < 3)
-        malformed(path, line_no, fmt::format("face {}: {} vertices (a face needs at least 3)", f, face.size()));
+        malformed(path, line_no,
+                  fmt::format("face {}: {} vertices (a face needs at least 3)", f, face.size()));
       std::sort(face.begin(), face.end());
-      auto distinct = static_cast<std::size_t>(std::unique(face.begin(), face.end()) - face.begin());
+      auto distinct =
+          static_cast<std::size_t>(std::unique(face.begin(), face.end()) - face.begin());
       if (distinct < 3)
         malformed(path, line_no,
-                  fmt::format("face {}: only {} distinct vertices (a face needs at least 3)", f, distinct));
+                  fmt::format("face {}: only {} distinct vertices (a face needs at least 3)", f,
+                              distinct));
       if (distinct < w.size() - 1 && s.repeating++ == 0) s.first_repeating_line = line_no;
       auto it = group_index.find(group);
       if (it == group_index.end()) {
@@ -1242,25 +1333,31 @@ SurfaceSoup read_obj(const std::string& path, std::string& data) {
   std::string said = messages.errors();
   if (!ok) malformed(path, 0, "OpenMesh's OBJ reader failed" + openmesh_said(said));
   if (im.points.size() != scan.vertices)
-    malformed(path, 0, fmt::format("the file has {} 'v' lines but OpenMesh's OBJ reader read {} vertices",
-                                   scan.vertices, im.points.size()));
+    malformed(path, 0,
+              fmt::format("the file has {} 'v' lines but OpenMesh's OBJ reader read {} vertices",
+                          scan.vertices, im.points.size()));
   if (im.n_faces_read() != scan.face_lines.size())
-    malformed(path, 0, fmt::format("the file has {} 'f' lines but OpenMesh's OBJ reader read {} faces",
-                                   scan.face_lines.size(), im.n_faces_read()));
+    malformed(path, 0,
+              fmt::format("the file has {} 'f' lines but OpenMesh's OBJ reader read {} faces",
+                          scan.face_lines.size(), im.n_faces_read()));
   fill_soup(path, im, scan.face_lines, soup);
   for (const auto& name : scan.groups)
-    soup.sources.push_back(Source{SourceKind::obj_group, static_cast<std::int64_t>(soup.sources.size()), name, {}});
-  for (std::size_t f = 0; f < soup.polygons.size(); ++f) soup.polygons[f].source = scan.face_group[f];
+    soup.sources.push_back(
+        Source{SourceKind::obj_group, static_cast<std::int64_t>(soup.sources.size()), name, {}});
+  for (std::size_t f = 0; f < soup.polygons.size(); ++f)
+    soup.polygons[f].source = scan.face_group[f];
   if (scan.repeating > 0)
-    soup.notes.push_back(fmt::format("{} face(s) list a vertex twice (the first at line {}): OpenMesh's "
-                                     "OBJ reader keeps each vertex once",
-                                     scan.repeating, scan.first_repeating_line));
+    soup.notes.push_back(
+        fmt::format("{} face(s) list a vertex twice (the first at line {}): OpenMesh's "
+                    "OBJ reader keeps each vertex once",
+                    scan.repeating, scan.first_repeating_line));
   if (scan.ignored_lines > 0)
     soup.notes.push_back(fmt::format("ignored {} 'l' (polyline) line(s)", scan.ignored_lines));
   if (scan.ignored_points > 0)
     soup.notes.push_back(fmt::format("ignored {} 'p' (point) line(s)", scan.ignored_points));
   if (scan.ignored_curves > 0)
-    soup.notes.push_back(fmt::format("ignored {} free-form curve or surface line(s)", scan.ignored_curves));
+    soup.notes.push_back(
+        fmt::format("ignored {} free-form curve or surface line(s)", scan.ignored_curves));
   if (!said.empty()) soup.notes.push_back("OpenMesh's OBJ reader: " + said);
   soup.notes.emplace_back(float_note());
   return soup;

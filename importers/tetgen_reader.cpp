@@ -31,7 +31,8 @@ NodeList read_node_list(TextScanner& in, bool allow_empty) {
   }
   const long long dim = in.integer("dimension", 0, 1 << 20);
   if (dim != 3) in.fail(fmt::format("dimension is {}, collarmesh reads 3D PLCs only", dim));
-  const long long attributes = in.end_of_line() ? 0 : in.integer("number of attributes", 0, 1 << 20);
+  const long long attributes =
+      in.end_of_line() ? 0 : in.integer("number of attributes", 0, 1 << 20);
   const long long has_marker = in.end_of_line() ? 0 : in.integer("boundary marker flag", 0, 1);
   nodes.points.reserve(n);
   if (has_marker) nodes.markers.reserve(n);
@@ -49,10 +50,11 @@ NodeList read_node_list(TextScanner& in, bool allow_empty) {
     p.x = in.real("x coordinate");
     p.y = in.real("y coordinate");
     p.z = in.real("z coordinate");
-    for (long long a = 0; a < attributes; ++a) in.real("node attribute");
+    for (long long a = 0; a < attributes; ++a)
+      in.real("node attribute");
     if (has_marker) {
-      nodes.markers.push_back(
-          static_cast<std::uint32_t>(in.integer("node boundary marker", -(1LL << 31), (1LL << 31) - 1)));
+      nodes.markers.push_back(static_cast<std::uint32_t>(
+          in.integer("node boundary marker", -(1LL << 31), (1LL << 31) - 1)));
     }
     if (!in.end_of_line()) in.fail("unexpected extra values on the node line");
     nodes.points.push_back(p);
@@ -160,14 +162,16 @@ SurfaceSoup read_poly(const std::string& path) {
     if (npolygons == 0) in.fail("a facet with no polygon");
     const std::size_t nholes = in.end_of_line() ? 0 : in.count("number of holes", 8);
     if (!in.end_of_line())
-      facet.marker = static_cast<std::int32_t>(in.integer("facet marker", -(1LL << 31), (1LL << 31) - 1));
+      facet.marker =
+          static_cast<std::int32_t>(in.integer("facet marker", -(1LL << 31), (1LL << 31) - 1));
     in.skip_rest_of_line(); // TetGen allows a comment after the header
     for (std::size_t k = 0; k < npolygons; ++k) {
       const std::size_t ncorners = in.count("number of corners", 2);
       if (ncorners == 0) in.fail("a polygon with no corner");
       std::vector<std::uint32_t> loop;
       loop.reserve(ncorners);
-      for (std::size_t c = 0; c < ncorners; ++c) loop.push_back(vertex_index(in, bounds));
+      for (std::size_t c = 0; c < ncorners; ++c)
+        loop.push_back(vertex_index(in, bounds));
       in.skip_rest_of_line(); // TetGen allows a comment after the corners
       facet.loops.push_back(std::move(loop));
     }
@@ -204,9 +208,11 @@ SurfaceSoup read_smesh(const std::string& path) {
     if (ncorners == 0) in.fail("a facet with no corner");
     std::vector<std::uint32_t> loop;
     loop.reserve(ncorners);
-    for (std::size_t c = 0; c < ncorners; ++c) loop.push_back(vertex_index(in, bounds));
+    for (std::size_t c = 0; c < ncorners; ++c)
+      loop.push_back(vertex_index(in, bounds));
     if (markers && !in.end_of_line())
-      facet.marker = static_cast<std::int32_t>(in.integer("facet marker", -(1LL << 31), (1LL << 31) - 1));
+      facet.marker =
+          static_cast<std::int32_t>(in.integer("facet marker", -(1LL << 31), (1LL << 31) - 1));
     if (!in.end_of_line()) in.fail("unexpected extra values after the facet's corners");
     facet.loops.push_back(std::move(loop));
     add_facet_source(soup, facet);
@@ -221,7 +227,8 @@ SurfaceSoup read_smesh(const std::string& path) {
 SurfaceSoup read_tetgen(const std::string& path) {
   const std::string lower = [&] {
     std::string s = path;
-    for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    for (char& c : s)
+      c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     return s;
   }();
   auto ends_with = [&](const char* ext) {

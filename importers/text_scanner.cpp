@@ -10,7 +10,9 @@
 namespace collarmesh::importers {
 
 namespace {
-bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+}
 } // namespace
 
 TextScanner::TextScanner(const std::string& path, char comment) : path_(path), comment_(comment) {
@@ -25,7 +27,8 @@ TextScanner::TextScanner(const std::string& path, char comment) : path_(path), c
   auto nul = text_.find('\0');
   if (nul != std::string::npos) {
     long line = 1;
-    for (std::size_t i = 0; i < nul; ++i) line += text_[i] == '\n';
+    for (std::size_t i = 0; i < nul; ++i)
+      line += text_[i] == '\n';
     fail_at(line, "binary data (NUL byte) in a text file");
   }
 }
@@ -36,7 +39,8 @@ void TextScanner::skip_blanks_and_comments(bool cross_lines) {
     if (is_blank(c)) {
       ++pos_;
     } else if (c == comment_) {
-      while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+      while (pos_ < text_.size() && text_[pos_] != '\n')
+        ++pos_;
     } else if (c == '\n' && cross_lines) {
       ++pos_;
       ++line_;
@@ -57,7 +61,8 @@ bool TextScanner::end_of_line() {
 }
 
 void TextScanner::skip_rest_of_line() {
-  while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+  while (pos_ < text_.size() && text_[pos_] != '\n')
+    ++pos_;
 }
 
 std::string_view TextScanner::next(const char* what_expected) {
@@ -99,12 +104,14 @@ std::size_t TextScanner::count(const char* what, std::size_t min_bytes_each) {
   long long n = integer(what, 0, (1LL << 40));
   std::size_t left = text_.size() - pos_;
   if (min_bytes_each > 0 && static_cast<unsigned long long>(n) > left / min_bytes_each + 1)
-    fail(std::string(what) + " " + std::to_string(n) + " is more than the " +
-         std::to_string(left) + " bytes left in the file can hold");
+    fail(std::string(what) + " " + std::to_string(n) + " is more than the " + std::to_string(left) +
+         " bytes left in the file can hold");
   return static_cast<std::size_t>(n);
 }
 
-void TextScanner::fail(const std::string& message) const { fail_at(line_, message); }
+void TextScanner::fail(const std::string& message) const {
+  fail_at(line_, message);
+}
 
 void TextScanner::fail_at(long line, const std::string& message) const {
   throw InputError(ErrorKind::malformed, path_, line, message);

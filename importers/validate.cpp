@@ -22,8 +22,12 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using EK = CGAL::Exact_predicates_exact_constructions_kernel;
 using P3 = K::Point_3;
 
-P3 cg(const Point3& p) { return {p.x, p.y, p.z}; }
-EK::Point_3 ecg(const Point3& p) { return {p.x, p.y, p.z}; }
+P3 cg(const Point3& p) {
+  return {p.x, p.y, p.z};
+}
+EK::Point_3 ecg(const Point3& p) {
+  return {p.x, p.y, p.z};
+}
 
 // A feature for the intersection test: a facet triangle, a loose segment or an isolated point.
 struct Feature {
@@ -45,7 +49,8 @@ public:
   void close() {
     for (const auto& [check, n] : count_)
       if (n > cap_)
-        issues_.push_back({check, fmt::format("... and {} more '{}' problems", n - cap_, check), {}});
+        issues_.push_back(
+            {check, fmt::format("... and {} more '{}' problems", n - cap_, check), {}});
   }
   std::size_t count(const std::string& check) const {
     auto it = count_.find(check);
@@ -72,7 +77,9 @@ bool triangles_intersect(const Plc& plc, const Feature& a, const Feature& b) {
   const int k = shared_corners(a, b, 3, 3, s);
   auto pa = [&](int i) { return cg(plc.points[a.v[i]]); };
   auto pb = [&](int i) { return cg(plc.points[b.v[i]]); };
-  if (k == 0) return CGAL::do_intersect(K::Triangle_3(pa(0), pa(1), pa(2)), K::Triangle_3(pb(0), pb(1), pb(2)));
+  if (k == 0)
+    return CGAL::do_intersect(K::Triangle_3(pa(0), pa(1), pa(2)),
+                              K::Triangle_3(pb(0), pb(1), pb(2)));
   if (k == 3) return true; // the same triangle twice: overlapping facets
   auto other = [&](const Feature& f, int skip_count) {
     std::vector<PointId> rest;
@@ -127,18 +134,21 @@ bool features_intersect(const Plc& plc, const Feature& a, const Feature& b) {
     if (k == 0) return CGAL::do_intersect(es, eo);
     return !only_corner(CGAL::intersection(es, eo), ecg(plc.points[s[0]]));
   }
-  const EK::Triangle_3 et(ecg(plc.points[o.v[0]]), ecg(plc.points[o.v[1]]), ecg(plc.points[o.v[2]]));
+  const EK::Triangle_3 et(ecg(plc.points[o.v[0]]), ecg(plc.points[o.v[1]]),
+                          ecg(plc.points[o.v[2]]));
   if (k == 0) return CGAL::do_intersect(es, et);
   return !only_corner(CGAL::intersection(es, et), ecg(plc.points[s[0]]));
 }
 
 std::string describe_feature(const Plc& plc, const Feature& f) {
   switch (f.kind) {
-  case Feature::triangle: return describe_facet(plc, static_cast<std::size_t>(f.owner));
+  case Feature::triangle:
+    return describe_facet(plc, static_cast<std::size_t>(f.owner));
   case Feature::segment:
     return fmt::format("segment {} {}-{}", f.owner, format_point(plc.points[f.v[0]]),
                        format_point(plc.points[f.v[1]]));
-  case Feature::point: return fmt::format("point {} {}", f.owner, format_point(plc.points[f.v[0]]));
+  case Feature::point:
+    return fmt::format("point {} {}", f.owner, format_point(plc.points[f.v[0]]));
   }
   return "";
 }
@@ -209,7 +219,8 @@ ValidationSummary validate_plc(const Plc& plc, const std::vector<FacetTriangulat
     std::map<std::vector<PointId>, std::size_t> seen;
     for (std::size_t f = 0; f < plc.facets.size(); ++f) {
       std::vector<PointId> key;
-      for (const auto& l : plc.facets[f].polygons) key.insert(key.end(), l.begin(), l.end());
+      for (const auto& l : plc.facets[f].polygons)
+        key.insert(key.end(), l.begin(), l.end());
       std::sort(key.begin(), key.end());
       auto [it, fresh] = seen.emplace(key, f);
       if (!fresh)
@@ -240,14 +251,16 @@ ValidationSummary validate_plc(const Plc& plc, const std::vector<FacetTriangulat
   }
   for (std::size_t p = 0; p < plc.points.size(); ++p)
     if (!point_used[p])
-      features.push_back({Feature::point, {static_cast<PointId>(p), 0, 0}, static_cast<std::int64_t>(p)});
+      features.push_back(
+          {Feature::point, {static_cast<PointId>(p), 0, 0}, static_cast<std::int64_t>(p)});
 
   std::vector<Box> boxes;
   boxes.reserve(features.size());
   for (const auto& f : features) {
     const int n = f.kind == Feature::triangle ? 3 : f.kind == Feature::segment ? 2 : 1;
     CGAL::Bbox_3 b = cg(plc.points[f.v[0]]).bbox();
-    for (int i = 1; i < n; ++i) b += cg(plc.points[f.v[i]]).bbox();
+    for (int i = 1; i < n; ++i)
+      b += cg(plc.points[f.v[i]]).bbox();
     boxes.emplace_back(b, &f);
   }
   // One problem per pair of elements (facets, segments, points), however many of their
@@ -261,7 +274,8 @@ ValidationSummary validate_plc(const Plc& plc, const std::vector<FacetTriangulat
   auto callback = [&](const Box& ba, const Box& bb) {
     const Feature* a = ba.handle();
     const Feature* b = bb.handle();
-    if (a->kind == Feature::triangle && b->kind == Feature::triangle && a->owner == b->owner) return;
+    if (a->kind == Feature::triangle && b->kind == Feature::triangle && a->owner == b->owner)
+      return;
     if (!features_intersect(plc, *a, *b)) return;
     std::array<std::int64_t, 4> key{a->kind, a->owner, b->kind, b->owner};
     if (std::make_pair(key[0], key[1]) > std::make_pair(key[2], key[3])) {
@@ -274,11 +288,12 @@ ValidationSummary validate_plc(const Plc& plc, const std::vector<FacetTriangulat
   CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), callback);
   for (const auto& [key, h] : hits) {
     const Point3 where = centroid(plc, *h.a);
-    rep.add("intersection",
-            fmt::format("{} and {} intersect other than in their shared boundary, near {}{}",
-                        describe_feature(plc, *h.a), describe_feature(plc, *h.b), format_point(where),
-                        h.pairs > 1 ? fmt::format(" ({} pairs of their triangles meet)", h.pairs) : ""),
-            where);
+    rep.add(
+        "intersection",
+        fmt::format("{} and {} intersect other than in their shared boundary, near {}{}",
+                    describe_feature(plc, *h.a), describe_feature(plc, *h.b), format_point(where),
+                    h.pairs > 1 ? fmt::format(" ({} pairs of their triangles meet)", h.pairs) : ""),
+        where);
   }
 
   // A closed volume: every boundary edge of a facet is shared with another facet (or the same
@@ -288,7 +303,8 @@ ValidationSummary validate_plc(const Plc& plc, const std::vector<FacetTriangulat
     for (std::size_t f = 0; f < tri.size(); ++f) {
       std::unordered_map<std::uint64_t, int> local;
       for (const auto& t : tri[f].triangles)
-        for (int i = 0; i < 3; ++i) ++local[edge_key(t[i], t[(i + 1) % 3])];
+        for (int i = 0; i < 3; ++i)
+          ++local[edge_key(t[i], t[(i + 1) % 3])];
       for (const auto& [key, n] : local)
         if (n == 1) {
           auto& s = sides[key];
@@ -312,7 +328,8 @@ ValidationSummary validate_plc(const Plc& plc, const std::vector<FacetTriangulat
   }
 
   if (plc.expects_volume && plc.facets.empty())
-    rep.add("open", "no facet: nothing encloses a volume", plc.points.empty() ? Point3{} : plc.points[0]);
+    rep.add("open", "no facet: nothing encloses a volume",
+            plc.points.empty() ? Point3{} : plc.points[0]);
 
   sum.non_planar = rep.count("non_planar");
   sum.intersections = rep.count("intersection");

@@ -37,8 +37,8 @@ inline Analyzed analyze(const SurfaceSoup& soup, const importers::BuildOptions& 
 }
 
 /// A soup of polygons given by corner indices, as a surface mesh reader makes it.
-inline SurfaceSoup soup_of(std::vector<Point3> points, std::vector<std::vector<std::uint32_t>> faces,
-                           bool is_plc = false) {
+inline SurfaceSoup soup_of(std::vector<Point3> points,
+                           std::vector<std::vector<std::uint32_t>> faces, bool is_plc = false) {
   SurfaceSoup s;
   s.file = "(test)";
   s.format = is_plc ? "poly" : "off";
@@ -58,8 +58,18 @@ inline SurfaceSoup cube_triangles(double dx = 0, double size = 1) {
   std::vector<Point3> p;
   for (int i = 0; i < 8; ++i)
     p.push_back({dx + size * (i & 1), size * ((i >> 1) & 1), size * ((i >> 2) & 1)});
-  return soup_of(p, {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
-                     {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}});
+  return soup_of(p, {{0, 2, 3},
+                     {0, 3, 1},
+                     {4, 5, 7},
+                     {4, 7, 6},
+                     {0, 1, 5},
+                     {0, 5, 4},
+                     {2, 6, 7},
+                     {2, 7, 3},
+                     {0, 4, 6},
+                     {0, 6, 2},
+                     {1, 3, 7},
+                     {1, 7, 5}});
 }
 
 } // namespace collarmesh::test

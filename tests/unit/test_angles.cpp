@@ -17,7 +17,9 @@ double angle(const Point3& a, const Point3& b) {
   const double lb = std::sqrt(b.x * b.x + b.y * b.y + b.z * b.z);
   return std::acos(std::clamp(d / (la * lb), -1.0, 1.0)) * kDeg;
 }
-Point3 sub(const Point3& a, const Point3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+Point3 sub(const Point3& a, const Point3& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
 } // namespace
 
 TEST(Angles, Cube) {
@@ -55,7 +57,8 @@ TEST(Angles, FacetsSharingOnlyAPoint) {
     for (int j = 0; j <= n; j += 10) {
       const double t = double(i) / n, u = double(j) / n;
       Point3 d1{p[1].x + t * (p[2].x - p[1].x), p[1].y + t * (p[2].y - p[1].y), 0};
-      Point3 d2{p[3].x + u * (p[4].x - p[3].x), p[3].y + u * (p[4].y - p[3].y), p[3].z + u * (p[4].z - p[3].z)};
+      Point3 d2{p[3].x + u * (p[4].x - p[3].x), p[3].y + u * (p[4].y - p[3].y),
+                p[3].z + u * (p[4].z - p[3].z)};
       best = std::min(best, angle(d1, d2));
     }
   EXPECT_NEAR(a.angles.facet_facet_point.min_deg, best, 0.05);
@@ -65,7 +68,8 @@ TEST(Angles, FacetsSharingOnlyAPoint) {
 TEST(AnglesCorpus, WedgeDihedralFromItsCoordinates) {
   COLLARMESH_CORPUS_OR_SKIP(probe, "testingdrafts/wedge-1.smesh");
   for (int k : {1, 2, 5, 7, 10}) {
-    const auto soup = importers::read_tetgen(corpus("testingdrafts/wedge-" + std::to_string(k) + ".smesh"));
+    const auto soup =
+        importers::read_tetgen(corpus("testingdrafts/wedge-" + std::to_string(k) + ".smesh"));
     const auto a = analyze(soup);
     ASSERT_TRUE(a.issues().empty());
     // The tilted facet rises by z over a run of x from the shared segment on the y axis.
@@ -81,7 +85,8 @@ TEST(AnglesCorpus, WedgeDihedralFromItsCoordinates) {
 TEST(AnglesCorpus, SpikeApexFromItsCoordinates) {
   COLLARMESH_CORPUS_OR_SKIP(probe, "testingdrafts/spike-1-10.smesh");
   for (const char* name : {"spike-1-10", "spike-2-7", "spike-10-4", "spike-5-10"}) {
-    const auto soup = importers::read_tetgen(corpus(std::string("testingdrafts/") + name + ".smesh"));
+    const auto soup =
+        importers::read_tetgen(corpus(std::string("testingdrafts/") + name + ".smesh"));
     const auto a = analyze(soup);
     ASSERT_TRUE(a.issues().empty()) << name;
     const std::size_t apex = soup.points.size() - 1, nbase = apex;
@@ -89,7 +94,8 @@ TEST(AnglesCorpus, SpikeApexFromItsCoordinates) {
     double least = 180;
     for (std::size_t i = 0; i < nbase; ++i)
       for (std::size_t j = i + 1; j < nbase; ++j)
-        least = std::min(least, angle(sub(soup.points[i], soup.points[apex]), sub(soup.points[j], soup.points[apex])));
+        least = std::min(least, angle(sub(soup.points[i], soup.points[apex]),
+                                      sub(soup.points[j], soup.points[apex])));
     EXPECT_NEAR(a.angles.segment_segment.min_deg, least, 1e-9) << name;
     // Side faces that share only the apex: the least is across the narrowest side face between
     // them, i.e. the same least apex angle (for 4 or more sides).
@@ -100,7 +106,8 @@ TEST(AnglesCorpus, SpikeApexFromItsCoordinates) {
 TEST(AnglesCorpus, SlitFromItsCoordinates) {
   COLLARMESH_CORPUS_OR_SKIP(probe, "testingdrafts/slit-1.smesh");
   for (int k : {1, 2, 5, 7, 10}) {
-    const auto soup = importers::read_tetgen(corpus("testingdrafts/slit-" + std::to_string(k) + ".smesh"));
+    const auto soup =
+        importers::read_tetgen(corpus("testingdrafts/slit-" + std::to_string(k) + ".smesh"));
     const auto a = analyze(soup);
     ASSERT_TRUE(a.issues().empty()) << k;
     // The slit: its bottom edge (nodes 8, 9) and its mouth (nodes 10 and 12) at the top.

@@ -43,8 +43,8 @@ TEST(ExportPoly, FacetWithHoleRoundTrip) {
   // A box whose top has a square hole closed by a shaft: merged facets with holes.
   std::vector<Point3> p = {{0, 0, 0}, {4, 0, 0}, {4, 4, 0}, {0, 4, 0},
                            {1, 1, 0}, {3, 1, 0}, {3, 3, 0}, {1, 3, 0}};
-  auto soup = soup_of(p, {{0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6},
-                          {3, 0, 4}, {3, 4, 7}});
+  auto soup = soup_of(
+      p, {{0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}});
   importers::BuildOptions o;
   o.allow_open = true;
   const auto a = analyze(soup, o);
@@ -58,8 +58,8 @@ TEST(ExportPoly, FacetWithHoleRoundTrip) {
 
 TEST(ExportPolyCorpus, TetgenExampleAndWedgeRoundTrip) {
   COLLARMESH_CORPUS_OR_SKIP(example, "tetgen/example.poly");
-  for (const char* f : {"tetgen/example.poly", "testingdrafts/wedge-1.smesh", "testingdrafts/slit-5.smesh",
-                        "testingdrafts/stanfordbunny.smesh"}) {
+  for (const char* f : {"tetgen/example.poly", "testingdrafts/wedge-1.smesh",
+                        "testingdrafts/slit-5.smesh", "testingdrafts/stanfordbunny.smesh"}) {
     const auto a = analyze(importers::read_tetgen(corpus(f)));
     ASSERT_TRUE(a.issues().empty()) << f;
     std::string name = f;

@@ -258,22 +258,22 @@ void expect_conformal(const SurfaceSoup& soup) {
   int inside = 0;
   for (const auto& poly : soup.polygons)
     for (const auto& loop : poly.loops)
-    for (std::size_t k = 0; k < loop.size(); ++k) {
-      std::uint32_t i = loop[k], j = loop[(k + 1) % loop.size()];
-      if (!seen.insert({std::min(i, j), std::max(i, j)}).second) continue;
-      const Point3 &a = soup.points[i], &b = soup.points[j];
-      const Point3 d{b.x - a.x, b.y - a.y, b.z - a.z};
-      const double len2 = d.x * d.x + d.y * d.y + d.z * d.z;
-      for (std::uint32_t r = 0; r < soup.points.size(); ++r) {
-        if (r == i || r == j) continue;
-        const Point3& p = soup.points[r];
-        const Point3 ap{p.x - a.x, p.y - a.y, p.z - a.z};
-        const double t = (ap.x * d.x + ap.y * d.y + ap.z * d.z) / len2;
-        if (t <= 0 || t >= 1) continue;
-        const double ex = ap.x - t * d.x, ey = ap.y - t * d.y, ez = ap.z - t * d.z;
-        inside += ex * ex + ey * ey + ez * ez <= tol * tol;
+      for (std::size_t k = 0; k < loop.size(); ++k) {
+        std::uint32_t i = loop[k], j = loop[(k + 1) % loop.size()];
+        if (!seen.insert({std::min(i, j), std::max(i, j)}).second) continue;
+        const Point3 &a = soup.points[i], &b = soup.points[j];
+        const Point3 d{b.x - a.x, b.y - a.y, b.z - a.z};
+        const double len2 = d.x * d.x + d.y * d.y + d.z * d.z;
+        for (std::uint32_t r = 0; r < soup.points.size(); ++r) {
+          if (r == i || r == j) continue;
+          const Point3& p = soup.points[r];
+          const Point3 ap{p.x - a.x, p.y - a.y, p.z - a.z};
+          const double t = (ap.x * d.x + ap.y * d.y + ap.z * d.z) / len2;
+          if (t <= 0 || t >= 1) continue;
+          const double ex = ap.x - t * d.x, ey = ap.y - t * d.y, ez = ap.z - t * d.z;
+          inside += ex * ex + ey * ey + ez * ez <= tol * tol;
+        }
       }
-    }
   EXPECT_EQ(inside, 0) << "points inside triangle sides (faces not conformal)";
 }
 
@@ -645,7 +645,8 @@ TEST(ImportCadCorpus, Assembly) {
   expect_no_duplicate_points(soup);
   expect_conformal(soup);
   int shared = 0;
-  for (const auto& src : soup.sources) shared += src.kind == SourceKind::brep_face && src.solids.size() == 2;
+  for (const auto& src : soup.sources)
+    shared += src.kind == SourceKind::brep_face && src.solids.size() == 2;
   EXPECT_EQ(shared, 51);
 }
 
@@ -672,8 +673,7 @@ TEST(ImportCadCorpus, OpenShellClaimingToBeASolid) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.kind(), ErrorKind::malformed) << e.what();
     EXPECT_EQ(e.line(), 32) << e.what(); // #16 = OPEN_SHELL(...)
-    EXPECT_NE(e.message().find("#15 (solid 1) is bounded by #16, an OPEN_SHELL"),
-              std::string::npos)
+    EXPECT_NE(e.message().find("#15 (solid 1) is bounded by #16, an OPEN_SHELL"), std::string::npos)
         << e.what();
   }
 }

@@ -35,7 +35,8 @@ BrepFacts brep_facts(const std::string& path) {
   TopExp::MapShapes(shape, TopAbs_FACE, faces);
   TopExp::MapShapes(shape, TopAbs_EDGE, edges);
   for (int i = 1; i <= faces.Extent(); ++i)
-    if (BRepAdaptor_Surface(TopoDS::Face(faces(i))).GetType() == GeomAbs_Plane) facts.planar_faces.insert(i);
+    if (BRepAdaptor_Surface(TopoDS::Face(faces(i))).GetType() == GeomAbs_Plane)
+      facts.planar_faces.insert(i);
   for (int i = 1; i <= edges.Extent(); ++i)
     if (!BRep_Tool::Degenerated(TopoDS::Edge(edges(i)))) facts.edges.insert(i);
   return facts;
@@ -62,7 +63,8 @@ TEST_P(CadPart, PlanarFacesEdgesAndVolume) {
     ++facets_of_face[s.id];
   }
   ASSERT_FALSE(facts.planar_faces.empty());
-  for (std::int64_t face : facts.planar_faces) EXPECT_EQ(facets_of_face[face], 1) << "planar face " << face;
+  for (std::int64_t face : facts.planar_faces)
+    EXPECT_EQ(facets_of_face[face], 1) << "planar face " << face;
 
   // Every B-rep edge maps to segments.
   std::set<std::int64_t> edges_in_plc;
@@ -80,8 +82,10 @@ TEST_P(CadPart, PlanarFacesEdgesAndVolume) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, CadPart,
-                         ::testing::Values("bug3883_xr2-ct-214_bolt.stp", "bug3883_xr2-ct-214_nut.stp",
-                                           "bug3883_xr2-ct-214_rod.stp", "bug3883_xr2-ct-214_l-bracket.stp",
+                         ::testing::Values("bug3883_xr2-ct-214_bolt.stp",
+                                           "bug3883_xr2-ct-214_nut.stp",
+                                           "bug3883_xr2-ct-214_rod.stp",
+                                           "bug3883_xr2-ct-214_l-bracket.stp",
                                            "bug3883_xr2-ct-214_plate.stp"));
 
 TEST(CadAssembly, EighteenSolidsShareTheirContactsAndValidate) {
@@ -93,7 +97,8 @@ TEST(CadAssembly, EighteenSolidsShareTheirContactsAndValidate) {
   ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
   EXPECT_EQ(a.plc().regions.size(), 18u);
   std::size_t with_holes = 0;
-  for (const auto& f : a.plc().facets) with_holes += !f.holes.empty();
+  for (const auto& f : a.plc().facets)
+    with_holes += !f.holes.empty();
   EXPECT_GT(with_holes, 0u);
   // The union's volume: faces between two solids bound it on neither side.
   EXPECT_NEAR(importers::enclosed_volume(a.plc(), a.tri) / soup.reference_volume, 1.0, 0.01);

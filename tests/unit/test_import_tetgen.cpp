@@ -101,7 +101,8 @@ TEST(ImportTetgen, SmeshWithCompanionNodeFile) {
 }
 
 TEST(ImportTetgen, NodeFileIsAPointSet) {
-  const auto soup = importers::read_tetgen(write_file("cloud.node", "3 3 1 0\n0 0 0 0 5\n1 1 0 0 5\n2 0 1 0 5\n"));
+  const auto soup = importers::read_tetgen(
+      write_file("cloud.node", "3 3 1 0\n0 0 0 0 5\n1 1 0 0 5\n2 0 1 0 5\n"));
   EXPECT_EQ(soup.points.size(), 3u);
   EXPECT_FALSE(soup.expects_volume);
 }
@@ -160,7 +161,8 @@ TEST(ImportTetgenMalformed, HugeDeclaredCount) {
 
 TEST(ImportTetgenMalformed, BinaryGarbage) {
   std::string garbage;
-  for (int i = 0; i < 512; ++i) garbage += static_cast<char>((i * 37 + 11) % 256);
+  for (int i = 0; i < 512; ++i)
+    garbage += static_cast<char>((i * 37 + 11) % 256);
   const auto e = read_error(write_file("garbage.poly", garbage));
   EXPECT_EQ(e.kind(), ErrorKind::malformed);
 }
@@ -180,7 +182,8 @@ TEST(ImportTetgenMalformed, MissingCompanionNodeFile) {
 TEST(ImportTetgenCorpus, EveryTestingDraftReads) {
   COLLARMESH_CORPUS_OR_SKIP(wedge, "testingdrafts/wedge-1.smesh");
   for (const char* f : {"wedge-1", "wedge-10", "spike-1-10", "slit-1", "stanfordbunny"}) {
-    const auto soup = importers::read_tetgen(collarmesh::test::corpus(std::string("testingdrafts/") + f + ".smesh"));
+    const auto soup = importers::read_tetgen(
+        collarmesh::test::corpus(std::string("testingdrafts/") + f + ".smesh"));
     EXPECT_GT(soup.polygons.size(), 0u) << f;
   }
 }

@@ -38,7 +38,8 @@ TEST(PlcBuilder, TwoCubesSharingAFaceKeepElevenFacets) {
   for (std::size_t i = 0; i < right.polygons.size(); ++i) {
     if (i == 8 || i == 9) continue; // the right cube's x=1 face is the left cube's x=1 face
     auto p = right.polygons[i];
-    for (auto& v : p.loops[0]) v += base;
+    for (auto& v : p.loops[0])
+      v += base;
     soup.polygons.push_back(p);
   }
   const auto a = analyze(soup);
@@ -51,7 +52,8 @@ TEST(PlcBuilder, TwoCubesSharingAFaceKeepElevenFacets) {
   int shared = 0;
   for (const auto& f : a.plc().facets) {
     bool all_x1 = true;
-    for (auto v : f.polygons[0]) all_x1 &= a.plc().points[v].x == 1;
+    for (auto v : f.polygons[0])
+      all_x1 &= a.plc().points[v].x == 1;
     shared += all_x1;
   }
   EXPECT_EQ(shared, 1);
@@ -63,8 +65,8 @@ TEST(PlcBuilder, AnnulusMergesIntoOneFacetWithAHole) {
   // A 4x4 square with a 2x2 hole, as 8 triangles.
   std::vector<Point3> p = {{0, 0, 0}, {4, 0, 0}, {4, 4, 0}, {0, 4, 0},
                            {1, 1, 0}, {3, 1, 0}, {3, 3, 0}, {1, 3, 0}};
-  auto soup = soup_of(p, {{0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6},
-                          {3, 0, 4}, {3, 4, 7}});
+  auto soup = soup_of(
+      p, {{0, 1, 5}, {0, 5, 4}, {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}});
   const auto a = analyze(soup, [] {
     importers::BuildOptions o;
     o.allow_open = true;
@@ -162,13 +164,15 @@ TEST(PlcBuilder, NonPlanarSurfacePolygonIsSplitIntoTriangles) {
   EXPECT_GT(a.built.report.max_split_deviation, 1e-3);
   EXPECT_LT(a.built.report.max_split_deviation, 0.005);
   EXPECT_EQ(a.plc().facets.size(), 6u);
-  for (const auto& f : a.plc().facets) EXPECT_EQ(f.input_polygons.size(), 1u);
+  for (const auto& f : a.plc().facets)
+    EXPECT_EQ(f.input_polygons.size(), 1u);
 }
 
 TEST(PlcBuilder, HoleTouchingTheOuterBoundaryGetsItsHolePoint) {
   // A 4x4 square with a triangular hole whose corner touches the outer boundary at (2, 0):
   // traced from the triangles, outer boundary and hole are one loop through (2, 0) twice.
-  std::vector<Point3> p = {{0, 0, 0}, {2, 0, 0}, {4, 0, 0}, {4, 4, 0}, {0, 4, 0}, {3, 2, 0}, {1, 2, 0}};
+  std::vector<Point3> p = {{0, 0, 0}, {2, 0, 0}, {4, 0, 0}, {4, 4, 0},
+                           {0, 4, 0}, {3, 2, 0}, {1, 2, 0}};
   auto soup = soup_of(p, {{0, 1, 6}, {1, 2, 5}, {2, 3, 5}, {3, 4, 6}, {3, 6, 5}, {4, 0, 6}});
   importers::BuildOptions o;
   o.allow_open = true;

@@ -16,9 +16,11 @@ SurfaceSoup two_cubes(double dx, double dy = 0, double dz = 0) {
   auto s = cube_triangles();
   auto t = cube_triangles();
   const std::uint32_t base = static_cast<std::uint32_t>(s.points.size());
-  for (auto p : t.points) s.points.push_back({p.x + dx, p.y + dy, p.z + dz});
+  for (auto p : t.points)
+    s.points.push_back({p.x + dx, p.y + dy, p.z + dz});
   for (auto poly : t.polygons) {
-    for (auto& v : poly.loops[0]) v += base;
+    for (auto& v : poly.loops[0])
+      v += base;
     s.polygons.push_back(poly);
   }
   return s;
@@ -97,7 +99,8 @@ TEST(Validate, SelfCrossingPolygon) {
 TEST(Validate, TJunctionIsAnIntersection) {
   // Two unit squares side by side, the right one split at the midpoint of the shared edge only
   // on its side.
-  std::vector<Point3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {2, 0, 0}, {2, 1, 0}, {1, 0.5, 0}};
+  std::vector<Point3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0},  {0, 1, 0},
+                           {2, 0, 0}, {2, 1, 0}, {1, 0.5, 0}};
   auto soup = soup_of(p, {{0, 1, 2, 3}, {1, 4, 5, 2, 6}}, true);
   soup.expects_volume = false;
   const auto a = analyze(soup);

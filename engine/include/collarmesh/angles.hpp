@@ -18,23 +18,23 @@ namespace collarmesh {
 
 struct AnglePlace {
   double degrees = 0;
-  Point3 where;      ///< the shared point, or the midpoint of the shared segment
-  std::string what;  ///< which elements, with their sources
+  Point3 where;     ///< the shared point, or the midpoint of the shared segment
+  std::string what; ///< which elements, with their sources
 };
 
 struct AngleStat {
-  std::size_t count = 0;                ///< pairs measured
-  double min_deg = NAN;                 ///< NaN when no pair exists
+  std::size_t count = 0;                   ///< pairs measured
+  double min_deg = NAN;                    ///< NaN when no pair exists
   std::array<std::size_t, 18> histogram{}; ///< 10-degree bins from 0 to 180
-  std::vector<AnglePlace> worst;        ///< the smallest, ascending
+  std::vector<AnglePlace> worst;           ///< the smallest, ascending
 };
 
 struct AngleReport {
-  AngleStat segment_segment;        ///< theta*_{1,1}
-  AngleStat segment_facet;          ///< theta*_{1,2}
-  AngleStat facet_facet;            ///< theta*_{2,2}, both cases together
-  AngleStat facet_facet_segment;    ///< facets sharing a segment (dihedral angle)
-  AngleStat facet_facet_point;      ///< facets sharing only a point
+  AngleStat segment_segment;     ///< theta*_{1,1}
+  AngleStat segment_facet;       ///< theta*_{1,2}
+  AngleStat facet_facet;         ///< theta*_{2,2}, both cases together
+  AngleStat facet_facet_segment; ///< facets sharing a segment (dihedral angle)
+  AngleStat facet_facet_point;   ///< facets sharing only a point
   /// theta* = min of the three, capped at 60 degrees as the seed's bounds are (theta* <= pi/3).
   double theta_star_deg() const;
 };

@@ -20,9 +20,12 @@ enum class ErrorKind { unreadable, malformed, invalid_plc };
 
 inline ExitCode exit_code_of(ErrorKind k) {
   switch (k) {
-  case ErrorKind::unreadable: return ExitCode::unreadable;
-  case ErrorKind::malformed: return ExitCode::malformed;
-  case ErrorKind::invalid_plc: return ExitCode::invalid_plc;
+  case ErrorKind::unreadable:
+    return ExitCode::unreadable;
+  case ErrorKind::malformed:
+    return ExitCode::malformed;
+  case ErrorKind::invalid_plc:
+    return ExitCode::invalid_plc;
   }
   return ExitCode::internal;
 }

@@ -9,13 +9,13 @@
 namespace collarmesh {
 
 struct Parameters {
-  double beta = 3;        ///< balance of adjacent non-end subsegments (Theorem 4.2 iii)
-  double gamma_p = 2.4;   ///< isolation of input points (v)
-  double gamma_e = 2.2;   ///< isolation of points between an end and a non-end subsegment (iv)
-  double gamma_n = 3;     ///< isolation of points between non-end subsegments (iv)
-  double phi_deg = 30;    ///< lens angle (Lemma 4.3, Definition 4.9)
-  double alpha_deg = 75;  ///< cap angle (Definition 4.4, Claim 4.6)
-  double mu = 2;          ///< radius-edge bound of the refinement
+  double beta = 3;       ///< balance of adjacent non-end subsegments (Theorem 4.2 iii)
+  double gamma_p = 2.4;  ///< isolation of input points (v)
+  double gamma_e = 2.2;  ///< isolation of points between an end and a non-end subsegment (iv)
+  double gamma_n = 3;    ///< isolation of points between non-end subsegments (iv)
+  double phi_deg = 30;   ///< lens angle (Lemma 4.3, Definition 4.9)
+  double alpha_deg = 75; ///< cap angle (Definition 4.4, Claim 4.6)
+  double mu = 2;         ///< radius-edge bound of the refinement
 };
 
 /// One constraint of the seed the parameters break: which inequality, and its two sides.

@@ -17,7 +17,7 @@ using PointId = std::uint32_t;
 
 /// A segment of the PLC: an edge of a facet boundary, or a feature curve piece.
 struct Segment {
-  PointId a = 0, b = 0;  ///< a < b
+  PointId a = 0, b = 0;    ///< a < b
   std::int32_t curve = -1; ///< index into Plc::sources of the feature curve (B-rep edge), or -1
 };
 
@@ -28,7 +28,7 @@ struct Facet {
   std::vector<std::vector<PointId>> polygons;
   std::vector<Point3> holes;
   std::int32_t marker = 0;
-  std::int32_t source = -1;                 ///< index into Plc::sources, or -1
+  std::int32_t source = -1;                  ///< index into Plc::sources, or -1
   std::vector<std::uint32_t> input_polygons; ///< indices of the soup polygons it was built from
   Point3 normal;                             ///< unit normal, oriented as its source polygons
   long line = 0;                             ///< line in the input file, where known
