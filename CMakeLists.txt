@@ -69,7 +69,8 @@ target_include_directories(collarmesh_delaunay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(collarmesh_delaunay PUBLIC collarmesh_core PRIVATE CGAL::CGAL)
 
 # --- groom stage (engine/groom): Theorem 4.2 ------------------------------------------------
-add_library(collarmesh_groom STATIC engine/groom/parameters.cpp)
+add_library(collarmesh_groom STATIC engine/groom/parameters.cpp engine/groom/groom.cpp
+                                    engine/verify/groom_check.cpp)
 target_include_directories(collarmesh_groom PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine/include)
 target_link_libraries(collarmesh_groom PUBLIC collarmesh_core collarmesh_delaunay PRIVATE fmt::fmt)
 
@@ -94,3 +95,5 @@ if(COLLARMESH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# The groomer decides collinearity of input segments with CGAL's exact predicate.
+target_link_libraries(collarmesh_groom PRIVATE CGAL::CGAL)

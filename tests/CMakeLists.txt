@@ -47,3 +47,4 @@ target_include_directories(test_import_cad_plc SYSTEM PRIVATE ${OpenCASCADE_INCL
 # Engine stages.
 collarmesh_unit_test(test_delaunay collarmesh_delaunay)
 collarmesh_unit_test(test_groom_parameters collarmesh_groom)
+collarmesh_unit_test(test_groom collarmesh_groom collarmesh_importers)
