@@ -80,8 +80,9 @@ target_include_directories(collarmesh_exporters PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(collarmesh_exporters PUBLIC collarmesh_core PRIVATE fmt::fmt)
 
 # --- the command line ------------------------------------------------------------------------
-add_executable(collarmesh cli/main.cpp cli/inspect.cpp cli/report_json.cpp cli/report_text.cpp)
-target_link_libraries(collarmesh PRIVATE collarmesh_importers collarmesh_exporters CLI11::CLI11
+add_executable(collarmesh cli/main.cpp cli/inspect.cpp cli/report_json.cpp cli/report_text.cpp
+                          cli/groom.cpp)
+target_link_libraries(collarmesh PRIVATE collarmesh_importers collarmesh_exporters collarmesh_groom CLI11::CLI11
                                          nlohmann_json::nlohmann_json fmt::fmt)
 install(TARGETS collarmesh RUNTIME DESTINATION bin)
 

@@ -1,4 +1,5 @@
 // Command line: `collarmesh`, the subcommands and the exit codes.
+#include "groom.hpp"
 #include "inspect.hpp"
 #include "report.hpp"
 
@@ -18,7 +19,8 @@ const char* kExitCodes = R"(Exit codes:
   2  bad command line
   3  unreadable file: missing, not readable, unknown type, or its reader crashed
   4  malformed file: it breaks its format (file:line: what)
-  5  invalid PLC: the file reads but violates Definition 2.1 (which elements, where))";
+  5  invalid PLC: the file reads but violates Definition 2.1 (which elements, where)
+  6  groom verdict failed: an item of Theorem 4.2 does not hold on the groomed PLC)";
 
 int code(ExitCode c) {
   return static_cast<int>(c);
@@ -85,6 +87,68 @@ int main(int argc, char** argv) {
   inspect->add_option("--worst", io.worst, "How many of the smallest angles to list")
       ->capture_default_str();
 
+  collarmesh::cli::GroomOptions go;
+  auto* groom = app.add_subcommand(
+      "groom",
+      "Read FILE, build and validate its PLC, groom its segments (Theorem 4.2) and check the "
+      "five items of the theorem: verdicts, C0, C1, Steiner points, moves, time.");
+  groom
+      ->add_option("FILE", go.inspect.file,
+                   std::string("Input: ") + collarmesh::importers::known_extensions())
+      ->required();
+  groom->add_flag("--json", json, "Print the report as one JSON object");
+  groom->add_option("--dump", go.dump,
+                    "Write the groomed points and subsegments as a VTK .vtu file (ParaView)");
+  groom->add_option("--beta", go.params.beta, "Balance of adjacent non-end subsegments (iii)")
+      ->capture_default_str();
+  groom->add_option("--gamma-p", go.params.gamma_p, "Isolation of input points (v)")
+      ->capture_default_str();
+  groom
+      ->add_option("--gamma-e", go.params.gamma_e,
+                   "Isolation of points between an end and a non-end subsegment (iv)")
+      ->capture_default_str();
+  groom
+      ->add_option("--gamma-n", go.params.gamma_n,
+                   "Isolation of points between non-end subsegments (iv)")
+      ->capture_default_str();
+  groom
+      ->add_option("--deflection", go.inspect.read.deflection,
+                   "CAD: absolute chord deflection of curved faces and edges (default: relative)")
+      ->check(CLI::NonNegativeNumber);
+  groom
+      ->add_option("--relative-deflection", go.inspect.read.relative_deflection,
+                   "CAD: chord deflection as a fraction of the bounding box diagonal")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-7, 0.5));
+  groom
+      ->add_option("--angular-deflection", go.inspect.read.angular_deflection,
+                   "CAD: angular deflection of the tessellation, radians")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1.5));
+  groom
+      ->add_option("--cad-timeout", go.inspect.read.cad_timeout_seconds,
+                   "CAD: seconds after which the OpenCASCADE reader is stopped")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  groom
+      ->add_option("--weld-tolerance", go.inspect.build.weld_tolerance,
+                   "Points closer than this fraction of the diagonal are one point")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e-3));
+  groom
+      ->add_option(
+          "--coplanar-tolerance", go.inspect.build.coplanar_tolerance,
+          "Planarity tolerance of facets and of the coplanar merge, fraction of the diagonal")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e-3));
+  groom->add_flag("--merge-coplanar", merge,
+                  "Merge adjacent coplanar polygons of one source into facets (default for "
+                  "surface meshes and CAD)");
+  groom->add_flag("--no-merge-coplanar", no_merge,
+                  "Keep every input polygon a facet (default for TetGen files)");
+  groom->add_flag("--allow-open", go.inspect.build.allow_open,
+                  "Accept a surface that does not close a volume");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -95,8 +159,8 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "collarmesh: --merge-coplanar and --no-merge-coplanar exclude each other\n");
     return code(ExitCode::usage);
   }
-  if (merge) io.build.merge_coplanar = true;
-  if (no_merge) io.build.merge_coplanar = false;
+  if (merge) io.build.merge_coplanar = go.inspect.build.merge_coplanar = true;
+  if (no_merge) io.build.merge_coplanar = go.inspect.build.merge_coplanar = false;
 
   try {
     if (inspect->parsed()) {
@@ -113,6 +177,7 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    if (groom->parsed()) return collarmesh::cli::groom_command(go, json);
   } catch (const collarmesh::InputError& e) {
     if (json) std::puts(collarmesh::cli::to_json(e).dump(2).c_str());
     fmt::print(stderr, "collarmesh: error: {}\n", e.what());

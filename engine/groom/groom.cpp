@@ -51,20 +51,24 @@ public:
       bool any = false;
       for (VertexId v = 0; v < g_.dt.size(); ++v) // size grows while we play
         if (check(v)) any = true;
+      if (!any) {
+        // Moves 2-5 are not playable anywhere now. The seed argues that the Delaunay edge test
+        // then finds every move 1; on the corpus it does not always (bear_bis.off, part.off:
+        // the Delaunay neighbour that is too close hides behind a point of p's own segments).
+        // The search of the whole ball is complete and still local: it decides, and what the
+        // edge test missed is counted.
+        for (std::uint32_t p = 0; p < g_.plc.points.size(); ++p) {
+          if (g_.d[p] <= 0) continue;
+          const VertexId v = g_.point_vertex[p];
+          if (!ball_has(v, P_.gamma_p * g_.d[p], [&](VertexId q) { return !on_segments_of(q, p); }))
+            continue;
+          ++st_.move1_edge_test_misses;
+          play_move1(p, v);
+          any = true;
+        }
+      }
       if (!any) break;
     }
-#ifndef NDEBUG
-    // Moves 2-5 are not playable anywhere (the last pass found none): the seed's argument says
-    // the Delaunay edge test then finds every move 1. Check it against the whole ball.
-    for (std::uint32_t p = 0; p < g_.plc.points.size(); ++p) {
-      if (g_.d[p] <= 0) continue;
-      const VertexId v = g_.point_vertex[p];
-      const bool found =
-          ball_has(v, P_.gamma_p * g_.d[p], [&](VertexId q) { return !on_segments_of(q, p); });
-      assert(!found && "move 1 playable but not seen by the Delaunay edge test");
-      (void)found;
-    }
-#endif
   }
 
 private:
@@ -78,9 +82,7 @@ private:
   std::vector<std::uint32_t> stamp_;
   std::uint32_t stamp_now_ = 0;
 
-  const Point3& pt(VertexId v) const {
-    return g_.dt.point(v);
-  }
+  const Point3& pt(VertexId v) const { return g_.dt.point(v); }
 
   void push(VertexId v) {
     if (queued_.size() <= v) queued_.resize(v + 1, 0);
@@ -237,6 +239,15 @@ private:
     return false;
   }
 
+  // Move 1 at input point p (vertex v): split every subsegment at p, halving d(p).
+  void play_move1(std::uint32_t p, VertexId v) {
+    for (const Incidence& c : incident_[p])
+      split(c.segment, c.at_b ? g_.segments[c.segment].t.size() - 2 : 0);
+    g_.d[p] /= 2;
+    ++st_.moves[1];
+    push(v);
+  }
+
   // Plays a move keyed at vertex v if one applies; whether one was played.
   bool check(VertexId v) {
     const VertexInfo in = g_.dt.info(v);
@@ -251,12 +262,7 @@ private:
           break;
         }
       if (!fire) return false;
-      // Move 1: split every subsegment at p, halving d(p).
-      for (const Incidence& c : incident_[p])
-        split(c.segment, c.at_b ? g_.segments[c.segment].t.size() - 2 : 0);
-      g_.d[p] /= 2;
-      ++st_.moves[1];
-      push(v);
+      play_move1(p, v);
       return true;
     }
     if (in.kind != VertexKind::on_segment) return false;

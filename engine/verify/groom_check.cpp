@@ -120,7 +120,8 @@ std::pair<double, std::uint32_t> nearest_accepted(const KTree& tree, const std::
     std::uint32_t bq = 0;
     for (const auto& k : found) {
       const double d = dist(x, pts[k.id]);
-      if (d <= r && d < best && accept(k.id)) best = d, bq = k.id;
+      // ties to the lowest index, as the brute force's first strictly nearest
+      if (d <= r && (d < best || (d == best && k.id < bq)) && accept(k.id)) best = d, bq = k.id;
     }
     if (best < HUGE_VAL) return {best, bq};
     if (r > 2 * span) return {HUGE_VAL, 0};

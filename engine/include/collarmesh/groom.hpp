@@ -6,8 +6,10 @@
 // moves of the seed's proof until none applies. Every new point is the exact parametric midpoint
 // of a subsegment of one input segment (parameter (t_i + t_{i+1}) / 2, point a + t (b - a)), so
 // that points of P' \ P lie on input segments up to the rounding of that one construction.
-// Moves are detected locally: move 1 with the Delaunay edge test of the seed, moves 4 and 5 with
-// a breadth-first search over Delaunay neighbours restricted to the open ball around the point.
+// Moves are detected locally: move 1 with the Delaunay edge test of the seed, completed by a
+// search of the ball once moves 2-5 are unplayable (the edge test misses some on real inputs),
+// moves 4 and 5 with a breadth-first search over Delaunay neighbours restricted to the open ball
+// around the point.
 // A work list re-checks what a split touched; the groomer stops only after a full pass of checks
 // over all points finds no move.
 #pragma once
@@ -50,8 +52,11 @@ struct GroomStats {
   std::uint32_t initial_splits = 0;
   std::array<std::uint64_t, 6> moves{}; ///< moves[k]: times move k (1..5) was played
   std::uint64_t full_passes = 0;        ///< full check passes made after the work list emptied
-  std::uint64_t predicate_calls = 0;    ///< of the tetrahedralization, whole run
-  std::uint64_t visits = 0;             ///< of the tetrahedralization, whole run
+  /// Moves 1 the seed's Delaunay edge test did not see once moves 2-5 were unplayable, found by
+  /// the search of the whole ball (the seed argues there are none; the corpus has some).
+  std::uint64_t move1_edge_test_misses = 0;
+  std::uint64_t predicate_calls = 0; ///< of the tetrahedralization, whole run
+  std::uint64_t visits = 0;          ///< of the tetrahedralization, whole run
   double seconds = 0;
 };
 

@@ -1,0 +1,249 @@
+// Command line: the groom pipeline (inspect, groom, check), its reports and the VTK dump.
+#include "groom.hpp"
+
+#include "report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <stdexcept>
+
+namespace collarmesh::cli {
+
+using json = nlohmann::ordered_json;
+
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Steiner points per segment in power-of-two buckets: "0", "1", "2-3", "4-7", ...
+std::map<std::uint64_t, std::uint64_t> buckets(const std::vector<std::uint32_t>& added) {
+  std::map<std::uint64_t, std::uint64_t> h;
+  for (auto a : added) {
+    std::uint64_t lo = 0;
+    if (a > 0) {
+      lo = 1;
+      while (lo * 2 <= a)
+        lo *= 2;
+    }
+    ++h[lo];
+  }
+  return h;
+}
+std::string bucket_name(std::uint64_t lo) {
+  return lo <= 1 ? std::to_string(lo) : fmt::format("{}-{}", lo, 2 * lo - 1);
+}
+
+json item(const GroomItemVerdict& v) {
+  return {{"holds", v.holds},
+          {"worst_ratio", v.worst_ratio},
+          {"worst", v.worst},
+          {"checked", v.checked},
+          {"failures", v.failures}};
+}
+
+} // namespace
+
+GroomResult run_groom(const GroomOptions& options) {
+  const auto bad = check_parameters(options.params);
+  if (!bad.empty()) throw std::invalid_argument(bad.front().inequality + ": " + bad.front().values);
+  GroomResult r;
+  r.inspected = run_inspect(options.inspect);
+  if (!r.inspected.valid()) return r;
+  const auto& ss = r.inspected.angles.segment_segment;
+  r.theta11_deg = ss.count ? std::min(ss.min_deg, 60.0) : 60.0;
+  r.groomed = groom(r.inspected.built.plc, options.params, &r.stats);
+  const auto t0 = std::chrono::steady_clock::now();
+  r.verdict = check_groomed(r.groomed, options.params, r.theta11_deg);
+  r.seconds_check = since(t0);
+  r.groomed_ok = true;
+  return r;
+}
+
+json to_json(const GroomResult& r) {
+  json j;
+  j["file"] = r.inspected.soup.file;
+  j["format"] = r.inspected.soup.format;
+  j["valid"] = r.inspected.valid();
+  if (!r.groomed_ok) {
+    j["inspect"] = to_json(r.inspected);
+    return j;
+  }
+  const auto& v = r.verdict;
+  const auto& plc = r.groomed.plc;
+  j["all_hold"] = v.all_hold();
+  j["counts"] = {{"input_points", plc.points.size()},
+                 {"segments", plc.segments.size()},
+                 {"points", r.groomed.dt.size()}};
+  j["theta11_deg"] = r.theta11_deg;
+  j["verdicts"] = {{"point_location", item(v.point_location)},
+                   {"grading", item(v.grading)},
+                   {"balance", item(v.balance)},
+                   {"isolation", item(v.isolation)},
+                   {"input_isolation", item(v.input_isolation)}};
+  j["measured"] = {{"c0", v.c0}, {"c1", v.c1}};
+  j["bounds"] = {{"c0", v.bounds.c0}, {"c1", v.bounds.c1}};
+  const auto& added = r.stats.points_added;
+  json hist = json::object();
+  for (auto [lo, count] : buckets(added))
+    hist[bucket_name(lo)] = count;
+  j["steiner_points"] = {
+      {"total", std::accumulate(added.begin(), added.end(), std::uint64_t(0))},
+      {"per_segment_max", added.empty() ? 0u : *std::max_element(added.begin(), added.end())},
+      {"initial_splits", r.stats.initial_splits},
+      {"histogram", hist}};
+  j["moves"] = {{"1", r.stats.moves[1]},
+                {"2", r.stats.moves[2]},
+                {"3", r.stats.moves[3]},
+                {"4", r.stats.moves[4]},
+                {"5", r.stats.moves[5]}};
+  j["full_passes"] = r.stats.full_passes;
+  j["move1_edge_test_misses"] = r.stats.move1_edge_test_misses;
+  j["seconds"] = {{"read", r.inspected.seconds_read},
+                  {"build", r.inspected.seconds_build},
+                  {"validate", r.inspected.seconds_validate},
+                  {"angles", r.inspected.seconds_angles},
+                  {"groom", r.stats.seconds},
+                  {"check", r.seconds_check}};
+  return j;
+}
+
+void print_text(const GroomResult& r, std::FILE* out) {
+  if (!r.groomed_ok) {
+    print_text(r.inspected, out);
+    return;
+  }
+  const auto& v = r.verdict;
+  const auto& plc = r.groomed.plc;
+  const auto& added = r.stats.points_added;
+  fmt::print(out, "{} ({})\n", r.inspected.soup.file, r.inspected.soup.format);
+  fmt::print(out, "  PLC       {} points, {} segments; theta*_1,1 = {:.6g} deg (capped at 60)\n",
+             plc.points.size(), plc.segments.size(), r.theta11_deg);
+  fmt::print(
+      out,
+      "  groomed   {} points; {} Steiner points ({} initial splits), at most {} on one segment\n",
+      r.groomed.dt.size(), std::accumulate(added.begin(), added.end(), std::uint64_t(0)),
+      r.stats.initial_splits, added.empty() ? 0u : *std::max_element(added.begin(), added.end()));
+  fmt::print(out, "  per segment ");
+  for (auto [lo, count] : buckets(added))
+    fmt::print(out, "[{}]: {}  ", bucket_name(lo), count);
+  fmt::print(
+      out,
+      "\n  moves     1: {}  2: {}  3: {}  4: {}  5: {}  ({} full passes; {} moves 1 missed by "
+      "the Delaunay edge test, found by the ball search)\n",
+      r.stats.moves[1], r.stats.moves[2], r.stats.moves[3], r.stats.moves[4], r.stats.moves[5],
+      r.stats.full_passes, r.stats.move1_edge_test_misses);
+  fmt::print(out, "  Theorem 4.2:\n");
+  std::string s = v.summary();
+  std::size_t at = 0;
+  while (at < s.size()) {
+    const auto nl = s.find('\n', at);
+    fmt::print(out, "    {}\n", s.substr(at, nl - at));
+    if (nl == std::string::npos) break;
+    at = nl + 1;
+  }
+  fmt::print(out, "  verdict   {}\n", v.all_hold() ? "all five items hold" : "FAILED");
+  fmt::print(out,
+             "  seconds   read {:.3f}, build {:.3f}, validate {:.3f}, angles {:.3f}, groom {:.3f}, "
+             "check {:.3f}\n",
+             r.inspected.seconds_read, r.inspected.seconds_build, r.inspected.seconds_validate,
+             r.inspected.seconds_angles, r.stats.seconds, r.seconds_check);
+}
+
+void write_vtu(const GroomedPlc& g, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(fmt::format("cannot write {}", path));
+  const auto& plc = g.plc;
+  const std::size_t n = plc.points.size();
+  // Point ids: input points first, then each segment's interior points in order.
+  std::vector<std::vector<std::size_t>> ids(g.segments.size());
+  std::size_t npts = n, nlines = 0;
+  for (std::size_t s = 0; s < g.segments.size(); ++s) {
+    const auto& gs = g.segments[s];
+    const std::size_t k = gs.points.size();
+    ids[s].resize(k);
+    ids[s][0] = plc.segments[s].a;
+    ids[s][k - 1] = plc.segments[s].b;
+    for (std::size_t i = 1; i + 1 < k; ++i)
+      ids[s][i] = npts++;
+    nlines += k - 1;
+  }
+  fmt::print(f, "<?xml version=\"1.0\"?>\n");
+  fmt::print(f,
+             "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
+  fmt::print(f, "  <UnstructuredGrid>\n");
+  fmt::print(f, "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", npts, nlines);
+  fmt::print(f, "      <PointData Scalars=\"kind\">\n");
+  fmt::print(f, "        <DataArray type=\"Int32\" Name=\"kind\" format=\"ascii\">\n");
+  for (std::size_t i = 0; i < npts; ++i)
+    fmt::print(f, "{}\n", i < n ? 0 : 1);
+  fmt::print(f, "        </DataArray>\n      </PointData>\n");
+  fmt::print(f, "      <CellData Scalars=\"segment\">\n");
+  fmt::print(f, "        <DataArray type=\"Int32\" Name=\"segment\" format=\"ascii\">\n");
+  for (std::size_t s = 0; s < g.segments.size(); ++s)
+    for (std::size_t i = 0; i + 1 < ids[s].size(); ++i)
+      fmt::print(f, "{}\n", s);
+  fmt::print(f, "        </DataArray>\n      </CellData>\n");
+  fmt::print(f, "      <Points>\n        <DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+                "format=\"ascii\">\n");
+  for (const auto& p : plc.points)
+    fmt::print(f, "{:.17g} {:.17g} {:.17g}\n", p.x, p.y, p.z);
+  for (const auto& gs : g.segments)
+    for (std::size_t i = 1; i + 1 < gs.points.size(); ++i)
+      fmt::print(f, "{:.17g} {:.17g} {:.17g}\n", gs.points[i].x, gs.points[i].y, gs.points[i].z);
+  fmt::print(f, "        </DataArray>\n      </Points>\n");
+  fmt::print(
+      f,
+      "      <Cells>\n        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n");
+  for (const auto& v : ids)
+    for (std::size_t i = 0; i + 1 < v.size(); ++i)
+      fmt::print(f, "{} {}\n", v[i], v[i + 1]);
+  fmt::print(f, "        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" "
+                "format=\"ascii\">\n");
+  for (std::size_t c = 1; c <= nlines; ++c)
+    fmt::print(f, "{}\n", 2 * c);
+  fmt::print(
+      f,
+      "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n");
+  for (std::size_t c = 0; c < nlines; ++c)
+    fmt::print(f, "3\n");
+  fmt::print(
+      f, "        </DataArray>\n      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
+  const bool ok = std::ferror(f) == 0;
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error(fmt::format("error writing {}", path));
+}
+
+int groom_command(const GroomOptions& options, bool as_json) {
+  GroomResult r;
+  try {
+    r = run_groom(options);
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "collarmesh: error: inconsistent parameters: {}\n", e.what());
+    return static_cast<int>(ExitCode::usage);
+  }
+  if (as_json)
+    std::puts(to_json(r).dump(2).c_str());
+  else
+    print_text(r, stdout);
+  if (!r.groomed_ok) {
+    const auto& first = r.inspected.built.issues.front();
+    fmt::print(stderr, "collarmesh: error: {}: not a valid PLC ({} problems); first: [{}] {}\n",
+               options.inspect.file, r.inspected.built.issues.size(), first.check, first.message);
+    return static_cast<int>(ExitCode::invalid_plc);
+  }
+  if (!options.dump.empty()) write_vtu(r.groomed, options.dump);
+  if (!r.verdict.all_hold()) {
+    fmt::print(stderr, "collarmesh: error: {}: groom verdict failed:\n{}", options.inspect.file,
+               r.verdict.summary());
+    return kExitGroomVerdictFailed;
+  }
+  return 0;
+}
+
+} // namespace collarmesh::cli

@@ -1,0 +1,51 @@
+// Command line: `collarmesh groom`, import a file, groom its PLC (Theorem 4.2), check the five
+// items of the theorem, report them; `--dump` writes the groomed points and subsegments as VTK.
+#pragma once
+
+#include "inspect.hpp"
+
+#include "collarmesh/groom.hpp"
+#include "collarmesh/groom_check.hpp"
+#include "collarmesh/parameters.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <string>
+
+namespace collarmesh::cli {
+
+/// Exit code of `groom` when a verdict of Theorem 4.2 fails (documented in main.cpp's footer).
+constexpr int kExitGroomVerdictFailed = 6;
+
+struct GroomOptions {
+  InspectOptions inspect;
+  Parameters params;
+  std::string dump; ///< .vtu output; empty: none
+};
+
+struct GroomResult {
+  InspectResult inspected;
+  bool groomed_ok = false; ///< false when the PLC is invalid (nothing groomed)
+  GroomedPlc groomed;
+  GroomStats stats;
+  GroomVerdict verdict;
+  double theta11_deg = 60; ///< the input's theta*_{1,1}, capped at 60
+  double seconds_check = 0;
+};
+
+/// Runs run_inspect, then, for a valid PLC, groom and check_groomed. Throws InputError as
+/// run_inspect does, std::invalid_argument for inconsistent parameters.
+GroomResult run_groom(const GroomOptions& options);
+
+nlohmann::ordered_json to_json(const GroomResult& r);
+void print_text(const GroomResult& r, std::FILE* out);
+
+/// VTK XML UnstructuredGrid (ASCII): the points of P' (point data `kind`: 0 input point, 1 on a
+/// segment) and the subsegments as VTK_LINE cells (cell data `segment`: input segment id).
+void write_vtu(const GroomedPlc& g, const std::string& path);
+
+/// The whole subcommand: runs, prints (JSON or text), dumps; returns the exit code.
+int groom_command(const GroomOptions& options, bool json);
+
+} // namespace collarmesh::cli

@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# End-to-end: `collarmesh groom` on inputs made here: a wedge grooms with every verdict of
+# Theorem 4.2 holding (exit 0), the JSON keys, the --dump .vtu, bad parameters (exit 2), an
+# invalid PLC (exit 5).
+set -u
+cm=$1; work=$2
+mkdir -p "$work"; cd "$work" || exit 1
+fail=0
+expect() { # expect CODE DESCRIPTION -- command...
+  local want=$1 what=$2; shift 3
+  "$@" >out.txt 2>err.txt; local got=$?
+  if [ "$got" != "$want" ]; then
+    echo "FAIL: $what: exit $got, expected $want"; head -c 2000 err.txt; fail=1
+  else
+    echo "ok: $what (exit $got)"
+  fi
+}
+json_get() { /usr/bin/python3 -c "import json,sys; d=json.load(open('$1')); print(eval('d'+sys.argv[1]))" "$2"; }
+check() { # check FILE PYTHON-EXPRESSION-ON-d DESCRIPTION
+  [ "$(/usr/bin/python3 -c "import json,sys; d=json.load(open('$1')); print(bool(eval(sys.argv[1])))" "$2")" = True ] ||
+    { echo "FAIL: $3"; fail=1; }
+}
+
+# A wedge of about 5.7 degrees between its two slanted faces (z = 0.1 at x = 1).
+cat > wedge.smesh <<'SMESH'
+6 3 0 0
+0 0 0 0
+1 0 1 0
+2 1 0 0
+3 1 1 0
+4 1 0 0.1
+5 1 1 0.1
+5 1
+4 0 2 3 1 1
+4 0 4 5 1 2
+3 0 2 4 3
+3 1 3 5 4
+4 2 3 5 4 5
+SMESH
+cat > open.off <<'END'
+OFF
+8 5 0
+0 0 0
+1 0 0
+1 1 0
+0 1 0
+0 0 1
+1 0 1
+1 1 1
+0 1 1
+4 0 3 2 1
+4 4 5 6 7
+4 0 1 5 4
+4 1 2 6 5
+4 2 3 7 6
+END
+
+expect 0 "groom --help" -- "$cm" groom --help
+expect 0 "groom wedge (text)" -- "$cm" groom wedge.smesh
+grep -q "all five items hold" out.txt || { echo "FAIL: text report has no verdict line"; cat out.txt; fail=1; }
+expect 0 "groom wedge (json, dump)" -- "$cm" groom --json --dump wedge.vtu wedge.smesh
+cp out.txt wedge.json
+for item in point_location grading balance isolation input_isolation; do
+  check wedge.json "d['verdicts']['$item']['holds']" "verdict $item does not hold"
+  check wedge.json "d['verdicts']['$item']['checked'] > 0" "verdict $item checked nothing"
+done
+check wedge.json "d['all_hold']" "all_hold false"
+check wedge.json "d['measured']['c0'] <= 4.8 and d['measured']['c0'] > 0" "measured.c0 > 4.8"
+check wedge.json "d['measured']['c0'] <= d['bounds']['c0'] and d['measured']['c1'] <= d['bounds']['c1']" "measured above bounds"
+check wedge.json "d['bounds']['c0'] == 4.8" "bounds.c0 != 2 gamma_p"
+check wedge.json "0 < d['theta11_deg'] <= 60" "theta11 not capped"
+check wedge.json "d['steiner_points']['total'] >= 2 * d['counts']['segments']" "fewer Steiner points than initial splits"
+check wedge.json "d['steiner_points']['per_segment_max'] >= 2" "per_segment_max"
+check wedge.json "sum(d['steiner_points']['histogram'].values()) == d['counts']['segments']" "histogram does not sum to the segments"
+check wedge.json "all(k in d['moves'] for k in '12345')" "moves 1..5 missing"
+check wedge.json "d['seconds']['groom'] >= 0 and d['seconds']['check'] >= 0" "seconds"
+# The dump: P' points, one VTK_LINE per subsegment, the kind and segment arrays.
+npts=$(json_get wedge.json "['counts']['points']")
+nlines=$(json_get wedge.json "['counts']['segments'] + d['steiner_points']['total']")
+/usr/bin/python3 - "$npts" "$nlines" <<'PY' || { echo "FAIL: wedge.vtu"; fail=1; }
+import sys, xml.etree.ElementTree as ET
+npts, nlines = int(sys.argv[1]), int(sys.argv[2])
+piece = ET.parse('wedge.vtu').getroot().find('UnstructuredGrid/Piece')
+assert int(piece.get('NumberOfPoints')) == npts, (piece.get('NumberOfPoints'), npts)
+assert int(piece.get('NumberOfCells')) == nlines, (piece.get('NumberOfCells'), nlines)
+arr = {a.get('Name'): a.text.split() for a in piece.iter('DataArray') if a.get('Name')}
+pts = piece.find('Points/DataArray').text.split()
+assert len(pts) == 3 * npts
+assert len(arr['connectivity']) == 2 * nlines and max(map(int, arr['connectivity'])) == npts - 1
+assert arr['types'] == ['3'] * nlines
+assert len(arr['kind']) == npts and arr['kind'].count('0') == 6
+assert len(arr['segment']) == nlines
+print("ok: wedge.vtu has", npts, "points and", nlines, "lines")
+PY
+expect 2 "inconsistent gamma_p" -- "$cm" groom --gamma-p 2.3 wedge.smesh
+grep -q "gamma_p^2" err.txt || { echo "FAIL: the failed inequality is not named"; cat err.txt; fail=1; }
+expect 2 "beta <= 2" -- "$cm" groom --beta 1.5 wedge.smesh
+expect 5 "invalid PLC" -- "$cm" groom open.off
+grep -q "open surface" err.txt || { echo "FAIL: open surface not named"; cat err.txt; fail=1; }
+expect 3 "missing file" -- "$cm" groom does-not-exist.off
+exit $fail
