@@ -25,23 +25,11 @@ json angle_stat(const AngleStat& s) {
   return j;
 }
 
-const char* kind_name(ErrorKind k) {
-  switch (k) {
-  case ErrorKind::unreadable:
-    return "unreadable";
-  case ErrorKind::malformed:
-    return "malformed";
-  case ErrorKind::invalid_plc:
-    return "invalid_plc";
-  }
-  return "unknown";
-}
-
 } // namespace
 
 json to_json(const InputError& e) {
   json j;
-  j["error"] = {{"kind", kind_name(e.kind())},
+  j["error"] = {{"kind", to_string(e.kind())},
                 {"exit_code", static_cast<int>(exit_code_of(e.kind()))},
                 {"file", e.file()},
                 {"line", e.line()},

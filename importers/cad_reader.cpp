@@ -1810,24 +1810,6 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
 
 // --- the soup through the pipe ---------------------------------------------------------------
 
-const char* kind_name(ErrorKind k) {
-  switch (k) {
-  case ErrorKind::unreadable:
-    return "unreadable";
-  case ErrorKind::malformed:
-    return "malformed";
-  case ErrorKind::invalid_plc:
-    return "invalid_plc";
-  }
-  return "unreadable";
-}
-
-ErrorKind kind_of(const std::string& name) {
-  if (name == "malformed") return ErrorKind::malformed;
-  if (name == "invalid_plc") return ErrorKind::invalid_plc;
-  return ErrorKind::unreadable;
-}
-
 void put_xyz(std::vector<double>& out, const Point3& p) {
   out.push_back(p.x);
   out.push_back(p.y);
@@ -2020,7 +2002,7 @@ bool write_all(int fd, const std::uint8_t* data, std::size_t size) {
     SurfaceSoup soup = build_soup(path, format, options, stage);
     result = {{"ok", true}, {"soup", soup_to_json(soup)}};
   } catch (const ChildError& e) {
-    result = {{"ok", false}, {"kind", kind_name(e.kind)}, {"message", e.message}, {"line", e.line}};
+    result = {{"ok", false}, {"kind", to_string(e.kind)}, {"message", e.message}, {"line", e.line}};
   } catch (const Standard_Failure& e) {
     const char* what = e.GetMessageString();
     result = {{"ok", false},
@@ -2198,7 +2180,7 @@ SurfaceSoup read_cad(const std::string& path, const ReadOptions& options) {
   }
   try {
     if (!result.at("ok").get<bool>())
-      throw InputError(kind_of(result.at("kind").get<std::string>()), path,
+      throw InputError(error_kind_named(result.at("kind").get<std::string>()), path,
                        result.value("line", 0L), result.at("message").get<std::string>());
     return soup_from_json(result.at("soup"), path);
   } catch (const json::exception& e) {

@@ -30,6 +30,26 @@ inline ExitCode exit_code_of(ErrorKind k) {
   return ExitCode::internal;
 }
 
+/// The name of an error kind, as reports and the CAD reader's child process spell it.
+inline const char* to_string(ErrorKind k) {
+  switch (k) {
+  case ErrorKind::unreadable:
+    return "unreadable";
+  case ErrorKind::malformed:
+    return "malformed";
+  case ErrorKind::invalid_plc:
+    return "invalid_plc";
+  }
+  return "unreadable";
+}
+
+/// The error kind named `name` by to_string; unreadable for any other name.
+inline ErrorKind error_kind_named(const std::string& name) {
+  if (name == "malformed") return ErrorKind::malformed;
+  if (name == "invalid_plc") return ErrorKind::invalid_plc;
+  return ErrorKind::unreadable;
+}
+
 /// An error in the user's input. `what()` is the full message, already prefixed with the file
 /// (and line, where there is one) in the `file:line: what` form compilers use.
 class InputError : public std::runtime_error {
