@@ -459,10 +459,11 @@ GroomVerdict check(const GroomedPlc& g, const Parameters& p, double theta11_deg,
       });
       const double worst = dq < HUGE_VAL ? need / dq : 0;
       record(v.isolation, worst, [&] {
-        return fmt::format(
-            "point {} of segment {} at {} ({}, l = {:.6g}): point {} at distance {:.6g} < {:.6g}",
-            i, s, str(gs.points[i]), between_nonend ? "between non-end" : "next to an end", l,
-            str(all[wq].x), dist(gs.points[i], all[wq].x), need);
+        return fmt::format("point {} of segment {} at {} ({}, l = {:.6g}): point {} at distance "
+                           "{:.6g}, needed at least {:.6g}",
+                           i, s, str(gs.points[i]),
+                           between_nonend ? "between non-end" : "next to an end", l, str(all[wq].x),
+                           dist(gs.points[i], all[wq].x), need);
       });
     }
   }
@@ -507,14 +508,14 @@ GroomVerdict check(const GroomedPlc& g, const Parameters& p, double theta11_deg,
     });
     const double worst = dq < HUGE_VAL ? p.gamma_p * dmax / dq : 0;
     record(v.input_isolation, worst, [&] {
-      return fmt::format(
-          "input point {} at {}: point {} at distance {:.6g} < gamma_p d(p) = {:.6g}", pi, str(x),
-          str(all[wq].x), dist(x, all[wq].x), p.gamma_p * dmax);
+      return fmt::format("input point {} at {}: point {} at distance {:.6g}, needed at least "
+                         "gamma_p d(p) = {:.6g}",
+                         pi, str(x), str(all[wq].x), dist(x, all[wq].x), p.gamma_p * dmax);
     });
     // (b)
     const double lfs0 = search->lfs0(pi, 2 * p.gamma_p * dmax);
     record(v.input_isolation, p.gamma_p * dmax / lfs0, [&] {
-      return fmt::format("input point {} at {}: gamma_p d(p) = {:.17g} > lfs0 = {:.17g}", pi,
+      return fmt::format("input point {} at {}: gamma_p d(p) = {:.17g}, at most lfs0 = {:.17g}", pi,
                          str(x), p.gamma_p * dmax, lfs0);
     });
   }
