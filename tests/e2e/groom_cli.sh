@@ -4,22 +4,9 @@
 # invalid PLC (exit 5).
 set -u
 cm=$1; work=$2
+here=$(cd "$(dirname "$0")" && pwd)
+. "$here/lib.sh"
 mkdir -p "$work"; cd "$work" || exit 1
-fail=0
-expect() { # expect CODE DESCRIPTION -- command...
-  local want=$1 what=$2; shift 3
-  "$@" >out.txt 2>err.txt; local got=$?
-  if [ "$got" != "$want" ]; then
-    echo "FAIL: $what: exit $got, expected $want"; head -c 2000 err.txt; fail=1
-  else
-    echo "ok: $what (exit $got)"
-  fi
-}
-json_get() { /usr/bin/python3 -c "import json,sys; d=json.load(open('$1')); print(eval('d'+sys.argv[1]))" "$2"; }
-check() { # check FILE PYTHON-EXPRESSION-ON-d DESCRIPTION
-  [ "$(/usr/bin/python3 -c "import json,sys; d=json.load(open('$1')); print(bool(eval(sys.argv[1])))" "$2")" = True ] ||
-    { echo "FAIL: $3"; fail=1; }
-}
 
 # A wedge of about 5.7 degrees between its two slanted faces (z = 0.1 at x = 1).
 cat > wedge.smesh <<'SMESH'

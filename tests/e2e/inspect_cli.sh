@@ -3,18 +3,9 @@
 # and the --write-plc round trip.
 set -u
 cm=$1; data=$2; work=$3
+here=$(cd "$(dirname "$0")" && pwd)
+. "$here/lib.sh"
 mkdir -p "$work"; cd "$work" || exit 1
-fail=0
-expect() { # expect CODE DESCRIPTION -- command...
-  local want=$1 what=$2; shift 3
-  "$@" >out.txt 2>err.txt; local got=$?
-  if [ "$got" != "$want" ]; then
-    echo "FAIL: $what: exit $got, expected $want"; cat err.txt; fail=1
-  else
-    echo "ok: $what (exit $got)"
-  fi
-}
-json_get() { /usr/bin/python3 -c "import json,sys; d=json.load(open('$1')); print(eval('d'+sys.argv[1]))" "$2"; }  # json_get FILE "['key']..."
 
 cat > cube.off <<'END'
 OFF
