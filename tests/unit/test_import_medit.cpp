@@ -85,20 +85,7 @@ std::string replaced(std::string s, const std::string& from, const std::string& 
 
 void expect_error(const std::string& path, ErrorKind kind, const std::string& fragment,
                   long line = -1) {
-  try {
-    SurfaceSoup soup = read_medit(path);
-    ADD_FAILURE() << path << ": read without error (" << soup.points.size() << " points, "
-                  << soup.polygons.size() << " polygons), expected: " << fragment;
-  } catch (const InputError& e) {
-    EXPECT_EQ(static_cast<int>(e.kind()), static_cast<int>(kind)) << e.what();
-    EXPECT_EQ(e.file(), path) << e.what();
-    EXPECT_EQ(std::string(e.what()).rfind(path, 0), 0u) << e.what();
-    EXPECT_NE(e.message().find(fragment), std::string::npos)
-        << "message: " << e.what() << "\nexpected to contain: " << fragment;
-    if (line >= 0) {
-      EXPECT_EQ(e.line(), line) << e.what();
-    }
-  }
+  collarmesh::test::expect_read_error(read_medit, path, kind, fragment, line);
 }
 
 void expect_cube(const SurfaceSoup& soup) {

@@ -13,7 +13,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -207,23 +206,7 @@ std::string random_bytes(std::size_t n, unsigned seed) {
 /// asks for that line, 0 for none, -1 for any.
 void expect_error(const std::string& path, ErrorKind kind, const std::string& fragment,
                   long line = -1) {
-  auto start = std::chrono::steady_clock::now();
-  try {
-    SurfaceSoup soup = read_surface_mesh(path);
-    ADD_FAILURE() << path << ": read without error (" << soup.points.size() << " points, "
-                  << soup.polygons.size() << " polygons), expected: " << fragment;
-  } catch (const InputError& e) {
-    EXPECT_EQ(static_cast<int>(e.kind()), static_cast<int>(kind)) << e.what();
-    EXPECT_EQ(e.file(), path) << e.what();
-    EXPECT_EQ(std::string(e.what()).rfind(path, 0), 0u) << e.what();
-    EXPECT_NE(e.message().find(fragment), std::string::npos)
-        << "message: " << e.what() << "\nexpected to contain: " << fragment;
-    if (line >= 0) {
-      EXPECT_EQ(e.line(), line) << e.what();
-    }
-  }
-  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(seconds, 10.0) << path << " took " << seconds << " s";
+  collarmesh::test::expect_read_error(read_surface_mesh, path, kind, fragment, line);
 }
 
 void expect_cube_quads(const SurfaceSoup& soup, const std::string& format) {

@@ -1,6 +1,9 @@
 // Tests: small helpers shared by the unit tests (files written by the tests, corpus paths).
 #pragma once
 
+#include "collarmesh/errors.hpp"
+#include "collarmesh/surface_soup.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -35,6 +38,27 @@ inline std::string corpus(const std::string& rel) {
   const std::string path = std::string(COLLARMESH_CORPUS) + "/" + rel;
   struct stat st;
   return ::stat(path.c_str(), &st) == 0 ? path : std::string();
+}
+
+/// Runs `read(path)` expecting an InputError of `kind` that names the file and whose message has
+/// `fragment`; `line` > 0 asks for that line, 0 for none, -1 for any.
+template <class Read>
+void expect_read_error(Read read, const std::string& path, ErrorKind kind,
+                       const std::string& fragment, long line = -1) {
+  try {
+    SurfaceSoup soup = read(path);
+    ADD_FAILURE() << path << ": read without error (" << soup.points.size() << " points, "
+                  << soup.polygons.size() << " polygons), expected: " << fragment;
+  } catch (const InputError& e) {
+    EXPECT_EQ(static_cast<int>(e.kind()), static_cast<int>(kind)) << e.what();
+    EXPECT_EQ(e.file(), path) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind(path, 0), 0u) << e.what();
+    EXPECT_NE(e.message().find(fragment), std::string::npos)
+        << "message: " << e.what() << "\nexpected to contain: " << fragment;
+    if (line >= 0) {
+      EXPECT_EQ(e.line(), line) << e.what();
+    }
+  }
 }
 
 #define COLLARMESH_CORPUS_OR_SKIP(var, rel)                                                        \
