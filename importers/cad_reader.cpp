@@ -1368,34 +1368,23 @@ int snap_to_planes(SurfaceSoup& soup, const std::vector<double>& tolerance,
     for (std::size_t i = 0; i < n.size(); ++i)
       r[i] = c[i] - dot(n[i], q);
     // The smallest move d with n_i . (q + d) = c_i: d = sum lambda_i n_i, G lambda = r.
-    std::array<double, 3> lambda{0, 0, 0};
-    if (n.size() == 1) {
-      lambda[0] = r[0];
-    } else if (n.size() == 2) {
-      const double g = dot(n[0], n[1]), det = 1 - g * g;
-      lambda[0] = (r[0] - g * r[1]) / det;
-      lambda[1] = (r[1] - g * r[0]) / det;
-    } else {
+    Point3 d{0, 0, 0};
+    if (n.size() == 3) {
       // n is invertible: d = n^-1 r directly.
       const Point3 a = cross(n[1], n[2]), b = cross(n[2], n[0]), e = cross(n[0], n[1]);
       const double det = dot(n[0], a);
-      const Point3 d{(r[0] * a.x + r[1] * b.x + r[2] * e.x) / det,
-                     (r[0] * a.y + r[1] * b.y + r[2] * e.y) / det,
-                     (r[0] * a.z + r[1] * b.z + r[2] * e.z) / det};
-      const double m = norm(d);
-      if (m == 0) continue;
-      if (m > tolerance[p]) {
-        ++refused;
-        continue;
+      d = {(r[0] * a.x + r[1] * b.x + r[2] * e.x) / det,
+           (r[0] * a.y + r[1] * b.y + r[2] * e.y) / det,
+           (r[0] * a.z + r[1] * b.z + r[2] * e.z) / det};
+    } else {
+      std::array<double, 2> lambda{r[0], 0};
+      if (n.size() == 2) {
+        const double g = dot(n[0], n[1]), det = 1 - g * g;
+        lambda = {(r[0] - g * r[1]) / det, (r[1] - g * r[0]) / det};
       }
-      soup.points[p] = {q.x + d.x, q.y + d.y, q.z + d.z};
-      largest = std::max(largest, m);
-      ++moved;
-      continue;
+      for (std::size_t i = 0; i < n.size(); ++i)
+        d = {d.x + lambda[i] * n[i].x, d.y + lambda[i] * n[i].y, d.z + lambda[i] * n[i].z};
     }
-    Point3 d{0, 0, 0};
-    for (std::size_t i = 0; i < n.size(); ++i)
-      d = {d.x + lambda[i] * n[i].x, d.y + lambda[i] * n[i].y, d.z + lambda[i] * n[i].z};
     const double m = norm(d);
     if (m == 0) continue;
     if (m > tolerance[p]) {
