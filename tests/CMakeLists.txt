@@ -50,7 +50,7 @@ collarmesh_unit_test(test_groom_parameters collarmesh_groom)
 collarmesh_unit_test(test_groom collarmesh_groom collarmesh_importers)
 add_test(NAME e2e_groom_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/groom_cli.sh $<TARGET_FILE:collarmesh>
-          ${CMAKE_CURRENT_BINARY_DIR}/e2e_groom)
+          ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_groom)
 # The corpus sweep of `groom` (tests/e2e/corpus_groom.sh) is not in the suite yet: two corpus
 # inputs with angles of 1e-5 degrees (step.off, and mpi.off split into triangles) run away
 # without a vertex guard, and the sweep takes over 10 minutes. Run it by hand:

@@ -3,44 +3,14 @@
 # Theorem 4.2 holding (exit 0), the JSON keys, the --dump .vtu, bad parameters (exit 2), an
 # invalid PLC (exit 5).
 set -u
-cm=$1; work=$2
+cm=$1; data=$2; work=$3
 here=$(cd "$(dirname "$0")" && pwd)
 . "$here/lib.sh"
 mkdir -p "$work"; cd "$work" || exit 1
 
-# A wedge of about 5.7 degrees between its two slanted faces (z = 0.1 at x = 1).
-cat > wedge.smesh <<'SMESH'
-6 3 0 0
-0 0 0 0
-1 0 1 0
-2 1 0 0
-3 1 1 0
-4 1 0 0.1
-5 1 1 0.1
-5 1
-4 0 2 3 1 1
-4 0 4 5 1 2
-3 0 2 4 3
-3 1 3 5 4
-4 2 3 5 4 5
-SMESH
-cat > open.off <<'END'
-OFF
-8 5 0
-0 0 0
-1 0 0
-1 1 0
-0 1 0
-0 0 1
-1 0 1
-1 1 1
-0 1 1
-4 0 3 2 1
-4 4 5 6 7
-4 0 1 5 4
-4 1 2 6 5
-4 2 3 7 6
-END
+# The shared inputs (tests/data/README.md): a 5.7-degree wedge and an open box.
+cp "$data/wedge.smesh" .
+cp "$data/open-box.off" open.off
 
 expect 0 "groom --help" -- "$cm" groom --help
 expect 0 "groom wedge (text)" -- "$cm" groom wedge.smesh

@@ -7,71 +7,10 @@ here=$(cd "$(dirname "$0")" && pwd)
 . "$here/lib.sh"
 mkdir -p "$work"; cd "$work" || exit 1
 
-cat > cube.off <<'END'
-OFF
-8 6 0
-0 0 0
-1 0 0
-1 1 0
-0 1 0
-0 0 1
-1 0 1
-1 1 1
-0 1 1
-4 0 3 2 1
-4 4 5 6 7
-4 0 1 5 4
-4 1 2 6 5
-4 2 3 7 6
-4 3 0 4 7
-END
-head -n 15 cube.off | sed '2s/.*/8 5 0/' > open.off
+cp "$data/cube.off" "$data/twocubes.off" "$data/wedge.smesh" .
+cp "$data/open-box.off" open.off
 sed '11s/.*/4 0 3 2 99/' cube.off > badindex.off
 printf 'wedge\n' > unknown.xyz
-# Two unit cubes sharing the face x = 1, as one non-manifold OFF: 11 quads, the shared one once;
-# its four edges each bound three faces.
-cat > twocubes.off <<'END'
-OFF
-12 11 0
-0 0 0
-1 0 0
-1 1 0
-0 1 0
-0 0 1
-1 0 1
-1 1 1
-0 1 1
-2 0 0
-2 1 0
-2 1 1
-2 0 1
-4 0 3 2 1
-4 4 5 6 7
-4 0 1 5 4
-4 2 3 7 6
-4 3 0 4 7
-4 1 2 6 5
-4 1 8 9 2
-4 5 6 10 11
-4 1 5 11 8
-4 2 9 10 6
-4 8 11 10 9
-END
-cat > wedge.smesh <<'SMESH'
-6 3 0 0
-0 0 0 0
-1 0 1 0
-2 1 0 0
-3 1 1 0
-4 1 0 0.5
-5 1 1 0.5
-5 1
-4 0 2 3 1 1
-4 0 4 5 1 2
-3 0 2 4 3
-3 1 3 5 4
-4 2 3 5 4 5
-SMESH
 sed '5s/.*/3 1 1 nan/' wedge.smesh > nan.smesh
 
 expect 0 "--help" -- "$cm" --help
