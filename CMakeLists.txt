@@ -70,7 +70,8 @@ target_link_libraries(collarmesh_delaunay PUBLIC collarmesh_core PRIVATE CGAL::C
 
 # --- groom stage (engine/groom): Theorem 4.2 ------------------------------------------------
 add_library(collarmesh_groom STATIC engine/groom/parameters.cpp engine/groom/groom.cpp
-                                    engine/verify/groom_check.cpp engine/verify/mesh_check.cpp)
+                                    engine/verify/groom_check.cpp engine/verify/mesh_check.cpp
+                                    engine/verify/collar_region.cpp)
 target_include_directories(collarmesh_groom PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine/include)
 target_link_libraries(collarmesh_groom PUBLIC collarmesh_core collarmesh_delaunay PRIVATE fmt::fmt)
 
@@ -78,17 +79,17 @@ target_link_libraries(collarmesh_groom PUBLIC collarmesh_core collarmesh_delauna
 # Collar stage (seed 4.2-4.3): arcs on the groomed PLC.
 add_library(collarmesh_collar STATIC engine/collar/collar.cpp)
 target_include_directories(collarmesh_collar PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine/include)
-target_link_libraries(collarmesh_collar PUBLIC collarmesh_groom)
+target_link_libraries(collarmesh_collar PUBLIC collarmesh_groom PRIVATE CGAL::CGAL)
 
 # Domain stage: regions of a conforming tetrahedralization.
 add_library(collarmesh_domain STATIC engine/domain/domain.cpp)
 target_include_directories(collarmesh_domain PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine/include)
 target_link_libraries(collarmesh_domain PUBLIC collarmesh_delaunay PRIVATE CGAL::CGAL)
 
-# Refine stage: encroachment and lenses (the refinement itself is to come).
-add_library(collarmesh_refine STATIC engine/refine/encroach.cpp)
+# Refine stage: encroachment, lenses and the refinement loop.
+add_library(collarmesh_refine STATIC engine/refine/encroach.cpp engine/refine/refine.cpp)
 target_include_directories(collarmesh_refine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine/include)
-target_link_libraries(collarmesh_refine PUBLIC collarmesh_collar PRIVATE CGAL::CGAL)
+target_link_libraries(collarmesh_refine PUBLIC collarmesh_collar collarmesh_domain PRIVATE CGAL::CGAL)
 
 add_library(collarmesh_exporters STATIC exporters/poly_writer.cpp exporters/vtu_writer.cpp
                                        exporters/tet_mesh_writer.cpp)
@@ -97,8 +98,8 @@ target_link_libraries(collarmesh_exporters PUBLIC collarmesh_core PRIVATE fmt::f
 
 # --- the command line ------------------------------------------------------------------------
 add_executable(collarmesh cli/main.cpp cli/inspect.cpp cli/report_json.cpp cli/report_text.cpp
-                          cli/groom.cpp cli/verify.cpp)
-target_link_libraries(collarmesh PRIVATE collarmesh_importers collarmesh_exporters collarmesh_collar CLI11::CLI11
+                          cli/groom.cpp cli/verify.cpp cli/mesh.cpp)
+target_link_libraries(collarmesh PRIVATE collarmesh_importers collarmesh_exporters collarmesh_refine CLI11::CLI11
                                          nlohmann_json::nlohmann_json fmt::fmt)
 install(TARGETS collarmesh RUNTIME DESTINATION bin)
 

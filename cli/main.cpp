@@ -1,6 +1,7 @@
 // Command line: `collarmesh`, the subcommands and the exit codes.
 #include "groom.hpp"
 #include "inspect.hpp"
+#include "mesh.hpp"
 #include "report.hpp"
 #include "verify.hpp"
 
@@ -23,8 +24,8 @@ const char* kExitCodes = R"(Exit codes:
   3  unreadable file: missing, not readable, unknown type, or its reader crashed
   4  malformed file: it breaks its format (file:line: what)
   5  invalid PLC: the file reads but violates Definition 2.1 (which elements, where)
-  6  verdict failed: groom, an item of Theorem 4.2 does not hold on the groomed PLC; verify,
-     the mesh is not Delaunay or does not conform to the input
+  6  verdict failed: groom, an item of Theorem 4.2 does not hold on the groomed PLC; verify
+     (and mesh --verify), the mesh is not Delaunay or does not conform to the input
   7  stopped at a limit: the vertex guard (--max-points) ended the run)";
 
 const char* kWeldHelp =
@@ -151,6 +152,39 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e-3));
   add_import_options(verify, vo.inspect, merge, no_merge);
 
+  collarmesh::cli::MeshOptions mo;
+  auto* mesh = app.add_subcommand(
+      "mesh", "Mesh INPUT: groom (Theorem 4.2), collar (seed 4.3), Delaunay refinement to "
+              "radius-edge mu outside the collar region, domain; write OUT and a one-line "
+              "summary (vertices, tetrahedra, fraction above mu, time).");
+  mesh->add_option("INPUT", mo.groom.inspect.file,
+                   std::string("Input: ") + collarmesh::importers::known_extensions())
+      ->required();
+  mesh->add_option("-o,--output", mo.output,
+                   "The mesh: .mesh (Medit), .node (TetGen .node/.ele/.face), .vtu (ParaView)")
+      ->required();
+  mesh->add_flag("--json", json, "Print the full report as one JSON object");
+  mesh->add_flag("--verify", mo.verify,
+                 "Check the mesh as `collarmesh verify` does (exit 6 if not Delaunay or not "
+                 "conforming)");
+  mesh->add_option("--mu", mo.groom.params.mu,
+                   "Radius-edge bound (termination is claimed above 2; at or below 2 a warning)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  mesh->add_option("--max-edge", mo.refine.max_edge, "Longest edge in the domain (0: no bound)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  mesh->add_option("--max-volume", mo.refine.max_volume,
+                   "Largest tetrahedron volume (0: no bound; TetGen region seeds may set their "
+                   "own)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  mesh->add_option("--max-points", mo.refine.max_points,
+                   "Vertex guard: stop (exit 7) when the mesh would pass this many vertices")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  add_import_options(mesh, mo.groom.inspect, merge, no_merge);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -161,7 +195,7 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "collarmesh: --merge-coplanar and --no-merge-coplanar exclude each other\n");
     return code(ExitCode::usage);
   }
-  for (auto* b : {&io.build, &go.inspect.build, &vo.inspect.build}) {
+  for (auto* b : {&io.build, &go.inspect.build, &vo.inspect.build, &mo.groom.inspect.build}) {
     if (merge) b->merge_coplanar = true;
     if (no_merge) b->merge_coplanar = false;
   }
@@ -177,6 +211,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (verify->parsed()) return collarmesh::cli::verify_command(vo, json);
+    if (mesh->parsed()) {
+      mo.groom.progress = isatty(fileno(stderr)) != 0;
+      mo.groom.max_points = mo.refine.max_points;
+      return collarmesh::cli::mesh_command(mo, json);
+    }
     if (groom->parsed()) {
       go.progress = isatty(fileno(stderr)) != 0;
       return collarmesh::cli::groom_command(go, json);

@@ -5,6 +5,8 @@
 
 #include "arcs.hpp"
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -126,7 +128,9 @@ private:
     // Cap points of the non-end subsegments 1 .. k-2: near[i] near x_i, far[i] near x_{i+1}.
     std::vector<std::uint32_t> near(k, 0), far(k, 0);
     for (std::size_t i = 1; i + 1 < k; ++i) {
-      const auto cp = cap_points(x[i], x[i + 1], u, alpha_);
+      auto cp = cap_points(x[i], x[i + 1], u, alpha_);
+      for (auto& q : cp)
+        q = off_diametral_ball(q, x[i], x[i + 1]);
       near[i] = add_point(cp[0], f, gs.vertices[i]);
       far[i] = add_point(cp[1], f, gs.vertices[i + 1]);
       const double r = norm(sub(x[i + 1], x[i])) / 2;
@@ -246,6 +250,20 @@ private:
 };
 
 } // namespace
+
+Point3 off_diametral_ball(const Point3& x, const Point3& p, const Point3& q) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  const K::Point_3 kp(p.x, p.y, p.z), kq(q.x, q.y, q.z);
+  const Point3 m = mid(p, q), v = sub(x, m);
+  Point3 y = x;
+  for (double e = 0x1p-52; e < 1e-6; e *= 2) {
+    if (CGAL::side_of_bounded_sphere(kp, kq, K::Point_3(y.x, y.y, y.z)) ==
+        CGAL::ON_UNBOUNDED_SIDE)
+      return y;
+    y = add(m, mul(1 + e, v));
+  }
+  return y;
+}
 
 std::vector<Point3> collar_piece(const CollarArc& a, double step) {
   const int n = std::max(1, int(std::ceil(a.sweep / step)));

@@ -349,6 +349,36 @@ std::vector<CellVertices> Delaunay::incident_cells(VertexId v) const {
   return out;
 }
 
+bool Delaunay::is_face(VertexId a, VertexId b, VertexId c) const {
+  Impl& I = *impl_;
+  const VertexHandle ha = I.handle(a), hb = I.handle(b), hc = I.handle(c);
+  if (I.dt.dimension() < 3 || a == b || a == c || b == c) return false;
+  CellHandle cell;
+  int i = 0, j = 0, k = 0;
+  ++I.visits;
+  return I.dt.is_facet(ha, hb, hc, cell, i, j, k);
+}
+
+std::vector<Delaunay::StarCell> Delaunay::star(VertexId v) const {
+  Impl& I = *impl_;
+  const VertexHandle h = I.handle(v);
+  std::vector<StarCell> out;
+  if (I.dt.dimension() < 3) return out;
+  const auto cells = I.star(h);
+  I.visits += cells.size();
+  for (const CellHandle& c : cells) {
+    if (I.dt.is_infinite(c)) continue;
+    StarCell s;
+    s.cell = I.vertices_of(c);
+    s.tag = c->info().tag;
+    const CellHandle n = c->neighbor(c->index(h));
+    s.opposite_infinite = I.dt.is_infinite(n);
+    if (!s.opposite_infinite) s.opposite_tag = n->info().tag;
+    out.push_back(s);
+  }
+  return out;
+}
+
 // --- proximity and conflicts -----------------------------------------------------------------
 
 VertexId Delaunay::nearest_vertex(const Point3& p, VertexId hint) const {
@@ -410,6 +440,58 @@ std::vector<VertexId> Delaunay::conflict_vertices(const Point3& p, VertexId hint
 
 std::size_t Delaunay::conflict_cells(const Point3& p, VertexId hint) const {
   return conflict_zone(p, hint).finite_cells;
+}
+
+std::vector<CellVertices> Delaunay::conflict_cell_list(const Point3& p, VertexId hint,
+                                                       std::size_t* infinite) const {
+  check_point(p);
+  Impl& I = *impl_;
+  std::vector<CellVertices> out;
+  if (infinite != nullptr) *infinite = 0;
+  if (I.dt.dimension() < 3) return out;
+  const std::uint64_t before = I.predicates;
+  const K::Point_3 q = to_cgal(p);
+  Dt::Locate_type lt;
+  int li = 0, lj = 0;
+  const CellHandle c = I.dt.locate(q, lt, li, lj, I.start(hint));
+  if (lt == Dt::VERTEX) {
+    I.visits += I.predicates - before;
+    return out;
+  }
+  std::vector<CellHandle> cells;
+  I.dt.find_conflicts(q, c, CGAL::Emptyset_iterator(), std::back_inserter(cells));
+  I.visits += I.predicates - before;
+  for (const CellHandle& cell : cells) {
+    if (I.dt.is_infinite(cell)) {
+      if (infinite != nullptr) ++*infinite;
+    } else {
+      out.push_back(I.vertices_of(cell));
+    }
+  }
+  return out;
+}
+
+std::vector<CellVertices> Delaunay::cells_along(const Point3& a, const Point3& b, VertexId hint,
+                                               std::size_t max_cells, bool* left_hull) const {
+  check_point(a);
+  check_point(b);
+  Impl& I = *impl_;
+  std::vector<CellVertices> out;
+  if (left_hull != nullptr) *left_hull = false;
+  if (I.dt.dimension() < 3 || a == b) return out;
+  const std::uint64_t before = I.predicates;
+  auto it = I.dt.segment_traverser_cells_begin(to_cgal(a), to_cgal(b), I.start(hint));
+  const auto end = I.dt.segment_traverser_cells_end();
+  for (; it != end && out.size() < max_cells; ++it) {
+    const CellHandle c = it;
+    if (I.dt.is_infinite(c)) {
+      if (left_hull != nullptr) *left_hull = true;
+      break;
+    }
+    out.push_back(I.vertices_of(c));
+  }
+  I.visits += I.predicates - before;
+  return out;
 }
 
 // --- cells and their tags --------------------------------------------------------------------

@@ -29,6 +29,105 @@ struct FaceRef {
 
 } // namespace
 
+FacetMembership::FacetMembership(const Plc& plc,
+                                 const std::vector<std::vector<std::array<PointId, 3>>>& tri)
+    : plc_(plc), tri_(tri), point_facets_(plc.points.size()),
+      segment_facets_(plc.segments.size()), single_(plc.facets.size()) {
+  if (tri.size() != plc.facets.size())
+    throw std::invalid_argument("FacetMembership: one triangulation per facet is needed");
+  std::map<std::pair<PointId, PointId>, std::uint32_t> segment_of;
+  for (std::uint32_t s = 0; s < plc.segments.size(); ++s)
+    segment_of[{std::min(plc.segments[s].a, plc.segments[s].b),
+                std::max(plc.segments[s].a, plc.segments[s].b)}] = s;
+  for (std::uint32_t f = 0; f < plc.facets.size(); ++f) {
+    single_[f] = {f};
+    for (const auto& poly : plc.facets[f].polygons)
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        point_facets_[poly[i]].push_back(f);
+        if (poly.size() < 2) continue;
+        const PointId a = poly[i], b = poly[(i + 1) % poly.size()];
+        const auto it = segment_of.find({std::min(a, b), std::max(a, b)});
+        if (it != segment_of.end()) segment_facets_[it->second].push_back(f);
+      }
+  }
+  for (auto* lists : {&point_facets_, &segment_facets_})
+    for (auto& l : *lists) {
+      std::sort(l.begin(), l.end());
+      l.erase(std::unique(l.begin(), l.end()), l.end());
+    }
+}
+
+const std::vector<std::uint32_t>& FacetMembership::facets_of(const delaunay::VertexInfo& in) const {
+  switch (in.kind) {
+  case VertexKind::input_point:
+    return point_facets_.at(in.feature);
+  case VertexKind::on_segment:
+    return segment_facets_.at(in.feature);
+  case VertexKind::collar_point:
+  case VertexKind::on_facet:
+    return single_.at(in.feature);
+  case VertexKind::free:
+    break;
+  }
+  return none_;
+}
+
+bool FacetMembership::inside_facet(std::uint32_t f, const Point3& x) const {
+  for (const auto& t : tri_[f])
+    if (inside_triangle(x, plc_.points[t[0]], plc_.points[t[1]], plc_.points[t[2]])) return true;
+  return false;
+}
+
+std::int32_t FacetMembership::facet_of_face(const delaunay::Delaunay& dt, delaunay::VertexId a,
+                                            delaunay::VertexId b, delaunay::VertexId c) const {
+  const auto& fa = facets_of(dt.info(a));
+  if (fa.empty()) return -1;
+  const auto& fb = facets_of(dt.info(b));
+  const auto& fc = facets_of(dt.info(c));
+  const Point3 &pa = dt.point(a), &pb = dt.point(b), &pc = dt.point(c);
+  const Point3 g{(pa.x + pb.x + pc.x) / 3, (pa.y + pb.y + pc.y) / 3, (pa.z + pb.z + pc.z) / 3};
+  for (std::uint32_t f : fa)
+    if (std::binary_search(fb.begin(), fb.end(), f) &&
+        std::binary_search(fc.begin(), fc.end(), f) && inside_facet(f, g))
+      return std::int32_t(f);
+  return -1;
+}
+
+bool FacetMembership::on_one_facet(const delaunay::Delaunay& dt,
+                                   const delaunay::CellVertices& c) const {
+  const auto& f0 = facets_of(dt.info(c[0]));
+  for (std::uint32_t f : f0) {
+    bool all = true;
+    for (int k = 1; k < 4 && all; ++k) {
+      const auto& fk = facets_of(dt.info(c[k]));
+      all = std::binary_search(fk.begin(), fk.end(), f);
+    }
+    if (all) return true;
+  }
+  return false;
+}
+
+DomainReport tag_domain(delaunay::Delaunay& dt, const Plc& plc,
+                        const std::vector<std::vector<std::array<PointId, 3>>>& tri,
+                        std::vector<std::int32_t>& regions) {
+  DomainReport rep;
+  const TetMesh mesh = classify_domain(dt, plc, tri, &rep);
+  regions.clear();
+  std::map<std::int32_t, std::uint32_t> tag_of;
+  dt.for_each_cell([](const delaunay::CellVertices&, std::uint32_t& tag) { tag = 0; });
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    const auto r = mesh.tet_region[t];
+    auto it = tag_of.find(r);
+    if (it == tag_of.end()) {
+      regions.push_back(r);
+      it = tag_of.emplace(r, std::uint32_t(regions.size())).first;
+    }
+    const auto& q = mesh.tets[t];
+    dt.set_cell_tag({q[0], q[1], q[2], q[3]}, it->second);
+  }
+  return rep;
+}
+
 TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
                         const std::vector<std::vector<std::array<PointId, 3>>>& tri,
                         DomainReport* report) {
@@ -38,42 +137,7 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
   if (tri.size() != plc.facets.size())
     throw std::invalid_argument("classify_domain: one triangulation per facet is needed");
 
-  // The facets each input point and each segment belong to.
-  std::vector<std::vector<std::uint32_t>> point_facets(plc.points.size());
-  std::map<std::pair<PointId, PointId>, std::uint32_t> segment_of;
-  for (std::uint32_t s = 0; s < plc.segments.size(); ++s)
-    segment_of[{std::min(plc.segments[s].a, plc.segments[s].b),
-                std::max(plc.segments[s].a, plc.segments[s].b)}] = s;
-  std::vector<std::vector<std::uint32_t>> segment_facets(plc.segments.size());
-  for (std::uint32_t f = 0; f < plc.facets.size(); ++f)
-    for (const auto& poly : plc.facets[f].polygons)
-      for (std::size_t i = 0; i < poly.size(); ++i) {
-        point_facets[poly[i]].push_back(f);
-        if (poly.size() < 2) continue;
-        const PointId a = poly[i], b = poly[(i + 1) % poly.size()];
-        const auto it = segment_of.find({std::min(a, b), std::max(a, b)});
-        if (it != segment_of.end()) segment_facets[it->second].push_back(f);
-      }
-  for (auto* lists : {&point_facets, &segment_facets})
-    for (auto& l : *lists) {
-      std::sort(l.begin(), l.end());
-      l.erase(std::unique(l.begin(), l.end()), l.end());
-    }
-  auto facets_of = [&](delaunay::VertexId v) -> std::vector<std::uint32_t> {
-    const auto& in = dt.info(v);
-    switch (in.kind) {
-    case VertexKind::input_point:
-      return point_facets.at(in.feature);
-    case VertexKind::on_segment:
-      return segment_facets.at(in.feature);
-    case VertexKind::collar_point:
-    case VertexKind::on_facet:
-      return {std::uint32_t(in.feature)};
-    case VertexKind::free:
-      break;
-    }
-    return {};
-  };
+  const FacetMembership member(plc, tri);
 
   // Cells, and their faces paired up.
   const std::vector<delaunay::CellVertices> cells = dt.cells();
@@ -90,23 +154,8 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
     return a.v < b.v || (a.v == b.v && a.cell < b.cell);
   });
 
-  // The facet a face lies on, or -1.
-  auto facet_of_face = [&](const std::array<std::uint32_t, 3>& v) -> std::int32_t {
-    auto common = facets_of(v[0]);
-    for (int k = 1; k < 3 && !common.empty(); ++k) {
-      const auto other = facets_of(v[k]);
-      std::vector<std::uint32_t> both;
-      std::set_intersection(common.begin(), common.end(), other.begin(), other.end(),
-                            std::back_inserter(both));
-      common = std::move(both);
-    }
-    const Point3 &a = dt.point(v[0]), &b = dt.point(v[1]), &c = dt.point(v[2]);
-    const Point3 g{(a.x + b.x + c.x) / 3, (a.y + b.y + c.y) / 3, (a.z + b.z + c.z) / 3};
-    for (std::uint32_t f : common)
-      for (const auto& t : tri[f])
-        if (inside_triangle(g, plc.points[t[0]], plc.points[t[1]], plc.points[t[2]]))
-          return std::int32_t(f);
-    return -1;
+  auto facet_of_face = [&](const std::array<std::uint32_t, 3>& v) {
+    return member.facet_of_face(dt, v[0], v[1], v[2]);
   };
 
   // Adjacency across faces on no facet; hull faces on no facet lead outside.
@@ -198,6 +247,10 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
   std::vector<char> seen_region(rep.components, 0);
   for (std::uint32_t c = 0; c < cells.size(); ++c) {
     const auto id = component[c];
+    if (member.on_one_facet(dt, cells[c])) {
+      ++rep.flat_on_facet;
+      continue;
+    }
     if (component_outside[id]) {
       ++rep.outside;
       continue;

@@ -71,6 +71,13 @@ struct CollaredPlc {
   std::vector<CollarArc> arcs;
 };
 
+/// x moved away from the midpoint of pq, by as little as it takes, until it is strictly outside
+/// the diametral ball of pq (CGAL's exact side_of_bounded_sphere). Cap points are constructed on
+/// that sphere; rounded inside it, one would encroach its own subsegment, and a subsegment with
+/// cap points on its sphere all around (a segment inside a facet, or in three facets) need not be
+/// a Delaunay edge. Strictly outside, the diametral ball is empty and the subsegment is an edge.
+Point3 off_diametral_ball(const Point3& x, const Point3& p, const Point3& q);
+
 /// The polygon of arc a's piece of the collar (see CollarArc::closing), its arc sampled every
 /// at most `step` radians.
 std::vector<Point3> collar_piece(const CollarArc& a, double step = M_PI / 36);

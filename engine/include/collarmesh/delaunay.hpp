@@ -146,6 +146,20 @@ public:
   bool is_edge(VertexId a, VertexId b) const;
   /// The finite cells incident to `v` (empty when dimension() < 3).
   std::vector<CellVertices> incident_cells(VertexId v) const;
+  /// Whether (a, b, c) is a face (triangle) of the triangulation, in dimension 3.
+  bool is_face(VertexId a, VertexId b, VertexId c) const;
+
+  /// A finite cell around a vertex v, with what lies across its face opposite v.
+  struct StarCell {
+    CellVertices cell;
+    std::uint32_t tag = 0;
+    bool opposite_infinite = false; ///< the cell across the face opposite v is infinite
+    std::uint32_t opposite_tag = 0; ///< else its tag
+  };
+  /// The finite cells incident to `v`, each with its neighbour across the face opposite v.
+  /// Right after v's insertion these are exactly the cells the insertion made, and their
+  /// neighbours opposite v are the cells that bounded its cavity (they keep their tags).
+  std::vector<StarCell> star(VertexId v) const;
 
   // --- proximity and conflicts ---------------------------------------------------------------
 
@@ -163,6 +177,15 @@ public:
   std::vector<VertexId> conflict_vertices(const Point3& p, VertexId hint = none) const;
   /// conflict_zone(p, hint).finite_cells: the finite cells whose circumsphere contains p.
   std::size_t conflict_cells(const Point3& p, VertexId hint = none) const;
+  /// The cells the segment from `a` to `b` passes through, in order from the cell holding a
+  /// (CGAL's segment traverser), at most `max_cells` of them; stops before the first infinite
+  /// cell (b beyond the convex hull), and then sets *left_hull.
+  std::vector<CellVertices> cells_along(const Point3& a, const Point3& b, VertexId hint,
+                                        std::size_t max_cells, bool* left_hull = nullptr) const;
+  /// The finite cells in conflict with `p` (dimension 3; empty if p is a vertex), and in
+  /// `infinite` (if given) how many infinite cells are.
+  std::vector<CellVertices> conflict_cell_list(const Point3& p, VertexId hint = none,
+                                               std::size_t* infinite = nullptr) const;
 
   // --- cells and their tags ------------------------------------------------------------------
 

@@ -29,7 +29,45 @@ struct DomainReport {
   std::size_t regions = 0;       ///< regions among the kept tetrahedra
   std::size_t facet_faces = 0;   ///< faces found on facets
   std::size_t seeds_outside = 0; ///< region seeds in no tetrahedron or in a removed one
+  /// Tetrahedra whose four corners lie on one facet: flat but for the rounding of constructed
+  /// points, between two triangulations of the same piece of facet; removed (the faces on either
+  /// side cover the facet, and the rest stays Delaunay).
+  std::size_t flat_on_facet = 0;
 };
+
+/// Which facets the vertices and faces of a tetrahedralization of P' lie on: the rule above,
+/// from the vertex kinds and the facets' triangulations. Shared by the domain and the
+/// refinement, which must agree on what a facet face is.
+class FacetMembership {
+public:
+  FacetMembership(const Plc& plc, const std::vector<std::vector<std::array<PointId, 3>>>& tri);
+  /// The facets vertex v lies on (sorted): all facets of an input point or segment, the one
+  /// facet of a collar or facet vertex, none for a free vertex.
+  const std::vector<std::uint32_t>& facets_of(const delaunay::VertexInfo& v) const;
+  /// The facet face (a, b, c) lies on, or -1.
+  std::int32_t facet_of_face(const delaunay::Delaunay& dt, delaunay::VertexId a,
+                             delaunay::VertexId b, delaunay::VertexId c) const;
+  /// Whether the four corners of a cell lie on one facet (see DomainReport::flat_on_facet).
+  bool on_one_facet(const delaunay::Delaunay& dt, const delaunay::CellVertices& c) const;
+  /// Whether x, a point near facet f's plane, lies inside f (in one of its triangles).
+  bool inside_facet(std::uint32_t f, const Point3& x) const;
+  const std::vector<std::uint32_t>& segment_facets(std::uint32_t s) const {
+    return segment_facets_[s];
+  }
+  const std::vector<std::uint32_t>& point_facets(PointId p) const { return point_facets_[p]; }
+
+private:
+  const Plc& plc_;
+  const std::vector<std::vector<std::array<PointId, 3>>>& tri_;
+  std::vector<std::vector<std::uint32_t>> point_facets_, segment_facets_, single_;
+  std::vector<std::uint32_t> none_;
+};
+
+/// Tags every finite cell of `dt` with its region: 0 outside the domain or in a hole, k > 0 for
+/// region `regions[k - 1]` (the region ids classify_domain gives). Answers the report.
+DomainReport tag_domain(delaunay::Delaunay& dt, const Plc& plc,
+                        const std::vector<std::vector<std::array<PointId, 3>>>& facet_triangles,
+                        std::vector<std::int32_t>& regions);
 
 /// The domain of `dt` (a Delaunay tetrahedralization of P' that conforms to `plc`'s facets).
 /// `facet_triangles[f]` triangulates facet f on PLC points (the importer's).

@@ -93,6 +93,27 @@ inline bool inside_triangle(const Point3& x, const Point3& a, const Point3& b, c
   return u >= -eps && w >= -eps && 1 - u - w >= -eps;
 }
 
+/// The circumcentre of tetrahedron abcd, solved in double precision (a construction); not
+/// finite for a flat tetrahedron.
+inline Point3 circumcentre(const Point3& a, const Point3& b, const Point3& c, const Point3& d) {
+  using namespace geom;
+  const Point3 u = sub(b, a), v = sub(c, a), w = sub(d, a);
+  const double det = 2 * dot(u, cross(v, w));
+  const Point3 o = mul(1 / det, add(add(mul(dot(u, u), cross(v, w)), mul(dot(v, v), cross(w, u))),
+                                    mul(dot(w, w), cross(u, v))));
+  return add(a, o);
+}
+
+/// The circumcentre of triangle abc (in its plane), in double precision; not finite for a
+/// degenerate triangle.
+inline Point3 circumcentre(const Point3& a, const Point3& b, const Point3& c) {
+  using namespace geom;
+  const Point3 u = sub(b, a), v = sub(c, a), n = cross(u, v);
+  const double nn = dot(n, n);
+  const Point3 o = mul(1 / (2 * nn), cross(sub(mul(dot(u, u), v), mul(dot(v, v), u)), n));
+  return add(a, o);
+}
+
 /// Circumradius over shortest edge of tetrahedron abcd, the circumcentre solved in double
 /// precision; infinite for a flat tetrahedron (decide flatness exactly before trusting a large
 /// value) or one with a repeated corner.

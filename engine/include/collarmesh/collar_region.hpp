@@ -1,0 +1,67 @@
+// collarmesh engine, verify stage (`engine/verify`), shared with the refinement: the small input
+// angles and the collar region, where a mesh may keep tetrahedra above the radius-edge bound.
+//
+// The seed (section 4.3) promises poor tetrahedra "only in well-defined places": near input
+// angles too small for Delaunay refinement to resolve. Both the refinement's adaptive rule
+// (engine/refine/README.md) and `collarmesh verify` (c) use this one definition, so that what
+// the refinement leaves is what the judge accepts, and a foreign mesh is judged by the same rule.
+//
+// - An input segment is *sharp* when an angle at it is below 90 degrees: the dihedral angle
+//   between two facets through it (measured between the half-planes of the facets' triangles on
+//   it), or, at one of its endpoints, its angle with another segment there. An input point is
+//   sharp when two of its segments meet below 90 degrees. 90 degrees is the angle above which
+//   Shewchuk's refinement needs no protection (his bound for radius-edge 2).
+// - The collar region is the union of the balls centred at the midpoint of each subsegment
+//   (p, q) of a sharp segment, radius |p q| (twice the diametral ball, so that it holds the
+//   subsegment's caps, joins and their lenses), and of the balls centred at each sharp input
+//   point p, radius 2 d(p), d(p) the length of the shortest subsegment at p.
+// A tetrahedron lies in the collar region when its circumcentre does.
+#pragma once
+
+#include "collarmesh/plc.hpp"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace collarmesh {
+
+struct SmallAngles {
+  double below_deg = 90;
+  std::vector<char> segment; ///< per input segment: sharp
+  std::vector<char> point;   ///< per input point: sharp
+  std::size_t sharp_segments = 0, sharp_points = 0;
+};
+
+/// The sharp segments and points of `plc`; `facet_triangles[f]` triangulates facet f on PLC
+/// points (the importer's), which says on which side of a segment each facet lies.
+SmallAngles small_angles(const Plc& plc,
+                         const std::vector<std::vector<std::array<PointId, 3>>>& facet_triangles,
+                         double below_deg = 90);
+
+/// A union of balls, searched by radius class (one Kd_tree per power of two of the radius), so
+/// that a query looks only at balls of its own scale around it.
+class CollarRegion {
+public:
+  CollarRegion();
+  ~CollarRegion();
+  CollarRegion(CollarRegion&&) noexcept;
+  CollarRegion& operator=(CollarRegion&&) noexcept;
+
+  /// The region of a mesh whose vertices on input segment s are `segment_points[s]`, sorted
+  /// along s from its point a to its point b, both ends included.
+  static CollarRegion of(const Plc& plc, const SmallAngles& sharp,
+                         const std::vector<std::vector<Point3>>& segment_points);
+
+  void add_ball(const Point3& center, double radius);
+  /// Whether x lies in one of the balls (closed).
+  bool contains(const Point3& x) const;
+  std::size_t balls() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+} // namespace collarmesh

@@ -1,0 +1,93 @@
+// collarmesh engine, refine stage (`engine/refine`, DESIGN.md step 5): Delaunay refinement of the
+// collared PLC into a conforming Delaunay mesh whose tetrahedra have radius-edge ratio at most mu
+// outside the collar region (collar_region.hpp). engine/refine/README.md states each rule and
+// why it keeps termination.
+//
+// Two phases on the live tetrahedralization of the collared P':
+// 1. conformity: every subsegment (consecutive vertices of an input segment) must be a Delaunay
+//    edge, and every subfacet (a triangle of the 2D Delaunay triangulation of a facet's vertices,
+//    inside the facet) a Delaunay face or covered by Delaunay faces on the facet. A missing
+//    subsegment is split at its parametric midpoint; a missing subfacet at its circumcentre,
+//    unless that encroaches a subsegment (split it) or an arc (split the arc at its middle).
+// 2. quality: the domain's tetrahedra (engine/domain) with radius-edge ratio above mu, or larger
+//    than the size bounds, worst first: the circumcentre is inserted unless it lies in the collar
+//    region (the adaptive rule: the tetrahedron is left and counted), or unless it encroaches a
+//    subsegment, an arc or a subfacet, or would remove a subfacet (that element is split
+//    instead, and the tetrahedron tried again). Conformity is restored after every insertion
+//    before the next tetrahedron is tried.
+// A subsegment split re-grooms locally (the balance of Theorem 4.2 (iii) with its neighbours)
+// and replaces the cap and join arcs of the split subsegment.
+#pragma once
+
+#include "collarmesh/collar.hpp"
+#include "collarmesh/collar_region.hpp"
+#include "collarmesh/domain.hpp"
+#include "collarmesh/tet_mesh.hpp"
+
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+namespace collarmesh {
+
+struct RefineProgress {
+  const char* phase = "";  ///< "conform" or "quality"
+  std::size_t vertices = 0;
+  std::size_t queued = 0;  ///< elements waiting in the queues
+  double seconds = 0;
+};
+
+struct RefineOptions {
+  double max_edge = 0;   ///< longest edge allowed in the domain; 0: no bound
+  double max_volume = 0; ///< largest tetrahedron volume; 0: no bound (regions may set their own)
+  std::size_t max_points = 5'000'000; ///< the vertex guard (RefineLimitReached)
+  /// Rebuild the cap and join arcs of a subsegment the refinement splits on its halves (the
+  /// seed's intent). Off by default: measured to cascade (tests/data/box-with-hole.poly passes
+  /// 100k vertices with it, 1.2k without); without it those arcs are dropped and their part of
+  /// the facet is refined as free area (engine/refine/README.md).
+  bool rebuild_arcs = false;
+  std::function<void(const RefineProgress&)> progress; ///< about four times a second; may be empty
+};
+
+struct RefineStats {
+  std::size_t subsegment_splits = 0; ///< missing or encroached subsegments split
+  std::size_t regroom_splits = 0;    ///< subsegments split to restore balance (Theorem 4.2 iii)
+  std::size_t arc_splits = 0;
+  std::size_t subfacet_splits = 0;   ///< circumcentres of subfacets inserted
+  std::size_t subfacet_fallbacks = 0; ///< subfacets whose circumcentre left the facet, split at centroid
+  std::size_t circumcentres = 0;     ///< tetrahedron circumcentres inserted
+  std::size_t rejected = 0;          ///< tetrahedron circumcentres rejected (an element split instead)
+  std::size_t left_in_collar = 0;    ///< poor tetrahedra left by the adaptive rule, at the end
+  std::size_t left_unsplittable = 0; ///< poor tetrahedra whose circumcentre is outside the hull
+  /// Poor tetrahedra left after their circumcentre was rejected kMaxRejections times (the
+  /// splits made for them did not remove them); outside the collar region, so reported.
+  std::size_t left_stuck = 0;
+  std::size_t arcs_replaced = 0;     ///< arcs of split subsegments rebuilt on the halves
+  std::size_t arcs_dropped = 0;      ///< arcs of split end subsegments and gates, not rebuilt
+  std::size_t vertices = 0, tets = 0;
+  double conform_seconds = 0, quality_seconds = 0;
+  SmallAngles sharp;
+  DomainReport domain;
+};
+
+/// Thrown at the vertex guard; what() says where the refinement was working.
+class RefineLimitReached : public std::runtime_error {
+public:
+  RefineLimitReached(const std::string& what, std::size_t points, Point3 where)
+      : std::runtime_error(what), points_(points), where_(where) {}
+  std::size_t points() const { return points_; }
+  const Point3& where() const { return where_; } ///< the last element it split
+private:
+  std::size_t points_;
+  Point3 where_;
+};
+
+/// Refines `c` (the collar's output, its tetrahedralization in place) and answers the domain's
+/// mesh. `facet_triangles[f]` triangulates facet f on PLC points (the importer's). `p.mu` is
+/// the radius-edge bound.
+TetMesh refine(CollaredPlc& c,
+               const std::vector<std::vector<std::array<PointId, 3>>>& facet_triangles,
+               const Parameters& p, const RefineOptions& options = {},
+               RefineStats* stats = nullptr);
+
+} // namespace collarmesh

@@ -1,0 +1,987 @@
+// Refine stage: the refinement loop (see refine.hpp and engine/refine/README.md). It inserts
+// vertices into the collared tetrahedralization, keeps the groomed segments' point lists and the
+// collar's arcs up to date with its splits, and tags cells with their region (engine/domain).
+#include "collarmesh/refine.hpp"
+
+#include "../collar/arcs.hpp"
+#include "collarmesh/encroach.hpp"
+
+#include <CGAL/Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_face_base_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <queue>
+#include <set>
+#include <unordered_map>
+
+namespace collarmesh {
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using delaunay::CellVertices;
+using delaunay::VertexId;
+using delaunay::VertexInfo;
+using delaunay::VertexKind;
+using namespace collar_detail;
+
+using Vb2 = CGAL::Triangulation_vertex_base_with_info_2<VertexId, K>;
+using Tds2 = CGAL::Triangulation_data_structure_2<Vb2, CGAL::Triangulation_face_base_2<K>>;
+using Dt2 = CGAL::Delaunay_triangulation_2<K, Tds2>;
+
+
+// The arcs' protection is their pi/2-arc-lens: Claim 4.11 puts the equatorial ball of every
+// collar triangle inside the arc's sphere and this lens.
+constexpr double kArcLens = M_PI / 2;
+// Arcs are split down to this sweep and no further: a candidate lying on (or within rounding of)
+// an arc's circle is in the lens of every piece of it around itself, and halving would go on
+// for ever. Below it an arc protects nothing; its triangles are checked like any subfacet.
+constexpr double kMinArcSweep = M_PI / 64;
+
+using Face = std::array<VertexId, 3>; // sorted
+
+Face sorted(VertexId a, VertexId b, VertexId c) {
+  Face f{a, b, c};
+  std::sort(f.begin(), f.end());
+  return f;
+}
+
+// One facet's vertices in its plane: the 2D Delaunay triangulation whose triangles inside the
+// facet are its subfacets.
+struct FacetPlane {
+  Point3 origin, e1, e2;
+  Dt2 dt;
+  std::unordered_map<VertexId, Dt2::Vertex_handle> handle;
+
+  K::Point_2 flat(const Point3& x) const {
+    const Point3 v = sub(x, origin);
+    return {dot(v, e1), dot(v, e2)};
+  }
+};
+
+class Refiner {
+public:
+  Refiner(CollaredPlc& c, const std::vector<std::vector<std::array<PointId, 3>>>& tri,
+          const Parameters& p, const RefineOptions& o, RefineStats& st)
+      : c_(c), g_(c.groomed), plc_(c.groomed.plc), dt_(c.groomed.dt), tri_(tri), p_(p), o_(o),
+        st_(st), member_(plc_, tri), alpha_(p.alpha_deg * M_PI / 180),
+        start_(std::chrono::steady_clock::now()) {}
+
+  TetMesh run() {
+    st_.sharp = small_angles(plc_, tri_);
+    setup_points();
+    setup_arcs();
+    setup_facets();
+    rebuild_region();
+
+    // Phase 1: conformity.
+    phase_ = "conform";
+    for (std::uint32_t s = 0; s < g_.segments.size(); ++s)
+      for (std::size_t i = 0; i + 1 < g_.segments[s].vertices.size(); ++i)
+        queue_segment(g_.segments[s].vertices[i], g_.segments[s].vertices[i + 1]);
+    for (std::uint32_t f = 0; f < planes_.size(); ++f)
+      for (auto it = planes_[f].dt.finite_faces_begin(); it != planes_[f].dt.finite_faces_end();
+           ++it)
+        queue_face(f, sorted(it->vertex(0)->info(), it->vertex(1)->info(), it->vertex(2)->info()));
+    conform();
+    st_.conform_seconds = seconds();
+
+    // Phase 2: quality, on the domain's cells.
+    phase_ = "quality";
+    st_.domain = tag_domain(dt_, plc_, tri_, regions_);
+    region_max_volume_.assign(regions_.size() + 1, o_.max_volume);
+    for (std::size_t k = 0; k < regions_.size(); ++k)
+      for (const auto& seed : plc_.regions)
+        if (std::llround(seed.attribute) == regions_[k] && seed.max_volume > 0)
+          region_max_volume_[k + 1] = seed.max_volume;
+    quality_ = true;
+    dt_.for_each_cell([&](const CellVertices& cv, std::uint32_t& tag) {
+      if (tag > 0) consider(cv, tag);
+    });
+    drain();
+    // The tetrahedra the adaptive rule left: still there, still poor, still in the region.
+    for (bool again = true; again;) {
+      again = false;
+      const std::size_t before = dt_.size();
+      std::vector<CellVertices> left;
+      left.swap(left_);
+      for (const auto& cv : left) {
+        const auto tag = dt_.cell_tag(cv);
+        if (!tag || *tag == 0 || !poor(cv, *tag)) continue;
+        consider(cv, *tag); // improve() leaves it again if it is still in the region
+      }
+      drain();
+      again = dt_.size() != before;
+    }
+    st_.left_in_collar = left_.size();
+    for (const auto& cv : stuck_) {
+      const auto tag = dt_.cell_tag(cv);
+      if (tag && *tag > 0 && poor(cv, *tag)) ++st_.left_stuck;
+    }
+    st_.quality_seconds = seconds() - st_.conform_seconds;
+
+    TetMesh mesh = classify_domain(dt_, plc_, tri_, &st_.domain);
+    st_.vertices = mesh.points.size();
+    st_.tets = mesh.tets.size();
+    return mesh;
+  }
+
+private:
+  CollaredPlc& c_;
+  GroomedPlc& g_;
+  const Plc& plc_;
+  delaunay::Delaunay& dt_;
+  const std::vector<std::vector<std::array<PointId, 3>>>& tri_;
+  const Parameters& p_;
+  const RefineOptions& o_;
+  RefineStats& st_;
+  FacetMembership member_;
+  double alpha_;
+  std::chrono::steady_clock::time_point start_;
+  double last_progress_ = 0;
+  const char* phase_ = "";
+  bool quality_ = false;
+
+  std::vector<std::vector<std::uint32_t>> point_segments_; // input point -> its segments
+  std::vector<FacetPlane> planes_;
+  std::vector<char> arc_alive_;
+  std::vector<std::vector<std::uint32_t>> arcs_at_;      // vertex -> arcs ending there
+  std::vector<std::array<VertexId, 2>> arc_owner_;       // cap: (x_i, x_i+1); join, gate: x_i
+  std::vector<std::vector<std::uint32_t>> owned_;        // vertex -> arcs it owns
+  // The collar points an arc ran between before the refinement split it into pieces (its own
+  // ends for an unsplit arc): the pieces of one arc share it.
+  std::vector<std::array<std::uint32_t, 2>> arc_span_;
+  CollarRegion region_;
+  bool region_dirty_ = false;
+  std::vector<std::int32_t> regions_;
+  std::vector<double> region_max_volume_;
+
+  std::deque<std::pair<VertexId, VertexId>> seg_q_;
+  std::deque<std::pair<std::uint32_t, Face>> face_q_;
+  std::set<std::pair<VertexId, VertexId>> seg_pending_;
+  std::set<std::pair<std::uint32_t, Face>> face_pending_;
+  std::priority_queue<std::pair<double, CellVertices>> tet_q_;
+  std::vector<CellVertices> left_;
+  std::vector<CellVertices> stuck_;
+  std::map<CellVertices, int> rejections_;
+  Point3 last_where_;
+
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  // --- set-up ----------------------------------------------------------------------------------
+
+  void setup_points() {
+    point_segments_.assign(plc_.points.size(), {});
+    for (std::uint32_t s = 0; s < plc_.segments.size(); ++s) {
+      point_segments_[plc_.segments[s].a].push_back(s);
+      point_segments_[plc_.segments[s].b].push_back(s);
+    }
+  }
+
+  void grow_vertex_maps() {
+    if (arcs_at_.size() < dt_.size()) arcs_at_.resize(dt_.size());
+    if (owned_.size() < dt_.size()) owned_.resize(dt_.size());
+  }
+
+  void own(std::uint32_t a) {
+    for (VertexId o : arc_owner_[a])
+      if (o != delaunay::none) owned_[o].push_back(a);
+  }
+
+  void setup_arcs() {
+    grow_vertex_maps();
+    arc_alive_.assign(c_.arcs.size(), 1);
+    arc_owner_.assign(c_.arcs.size(), {delaunay::none, delaunay::none});
+    arc_span_.clear();
+    for (const CollarArc& arc : c_.arcs)
+      arc_span_.push_back({arc.from, arc.to});
+    for (std::uint32_t a = 0; a < c_.arcs.size(); ++a) {
+      const CollarArc& arc = c_.arcs[a];
+      arcs_at_[c_.point_vertex[arc.from]].push_back(a);
+      arcs_at_[c_.point_vertex[arc.to]].push_back(a);
+      if (arc.segment < 0) continue;
+      const auto& v = g_.segments[arc.segment].vertices;
+      if (arc.kind == ArcKind::cap)
+        arc_owner_[a] = {v[arc.index], v[arc.index + 1]};
+      else
+        arc_owner_[a] = {v[arc.index], delaunay::none};
+      own(a);
+    }
+  }
+
+  void setup_facets() {
+    planes_.resize(plc_.facets.size());
+    for (std::uint32_t f = 0; f < plc_.facets.size(); ++f) {
+      FacetPlane& fp = planes_[f];
+      const Point3 n = unit(plc_.facets[f].normal);
+      fp.origin = plc_.points[plc_.facets[f].polygons.at(0).at(0)];
+      fp.e1 = unit(cross(n, Point3{1, 0, 0}));
+      if (norm(fp.e1) < 0.5) fp.e1 = unit(cross(n, Point3{0, 1, 0}));
+      fp.e2 = unit(cross(n, fp.e1));
+    }
+    for (VertexId v = 0; v < dt_.size(); ++v)
+      add_to_planes(v);
+  }
+
+  void add_to_planes(VertexId v) {
+    for (std::uint32_t f : member_.facets_of(dt_.info(v))) {
+      FacetPlane& fp = planes_[f];
+      const auto h = fp.dt.insert(fp.flat(dt_.point(v)));
+      h->info() = v;
+      fp.handle[v] = h;
+    }
+  }
+
+  void rebuild_region() {
+    std::vector<std::vector<Point3>> pts(g_.segments.size());
+    for (std::uint32_t s = 0; s < g_.segments.size(); ++s)
+      pts[s] = g_.segments[s].points;
+    region_ = CollarRegion::of(plc_, st_.sharp, pts);
+    region_dirty_ = false;
+  }
+
+  // --- where vertices are ----------------------------------------------------------------------
+
+  // The index of vertex v in segment s's point list, or -1.
+  long index_on(std::uint32_t s, VertexId v) const {
+    const VertexInfo& in = dt_.info(v);
+    const auto& gs = g_.segments[s];
+    if (in.kind == VertexKind::input_point) {
+      if (PointId(in.feature) == plc_.segments[s].a) return 0;
+      if (PointId(in.feature) == plc_.segments[s].b) return long(gs.t.size()) - 1;
+      return -1;
+    }
+    if (in.kind != VertexKind::on_segment || std::uint32_t(in.feature) != s) return -1;
+    const auto it = std::lower_bound(gs.t.begin(), gs.t.end(), in.parameter);
+    if (it == gs.t.end() || *it != in.parameter) return -1;
+    return long(it - gs.t.begin());
+  }
+
+  // The subsegments at vertex v: (segment, index i of the subsegment (x_i, x_{i+1})).
+  void subsegments_at(VertexId v, std::vector<std::pair<std::uint32_t, std::size_t>>& out) const {
+    out.clear();
+    const VertexInfo& in = dt_.info(v);
+    auto add = [&](std::uint32_t s) {
+      const long i = index_on(s, v);
+      if (i < 0) return;
+      if (i > 0) out.push_back({s, std::size_t(i - 1)});
+      if (std::size_t(i) + 1 < g_.segments[s].t.size()) out.push_back({s, std::size_t(i)});
+    };
+    if (in.kind == VertexKind::input_point) {
+      for (std::uint32_t s : point_segments_[in.feature])
+        add(s);
+    } else if (in.kind == VertexKind::on_segment) {
+      add(std::uint32_t(in.feature));
+    }
+  }
+
+  // The subsegment (u, w) as (segment, index), if u and w are consecutive on a segment.
+  bool subsegment_of(VertexId u, VertexId w, std::uint32_t& s, std::size_t& i) const {
+    std::vector<std::pair<std::uint32_t, std::size_t>> at;
+    subsegments_at(u, at);
+    for (const auto& [ss, ii] : at) {
+      const auto& v = g_.segments[ss].vertices;
+      if ((v[ii] == u && v[ii + 1] == w) || (v[ii] == w && v[ii + 1] == u)) {
+        s = ss;
+        i = ii;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // The segments vertex v lies on (its own, or those of an input point).
+  void segments_of(VertexId v, std::vector<std::uint32_t>& out) const {
+    out.clear();
+    const VertexInfo& in = dt_.info(v);
+    if (in.kind == VertexKind::on_segment) out.push_back(std::uint32_t(in.feature));
+    if (in.kind == VertexKind::input_point) out = point_segments_[in.feature];
+  }
+
+  // Whether the corners of f all lie on one input segment: collinear but for the rounding of
+  // their construction, such a "triangle" is no subfacet (its circumcentre is far away).
+  bool on_one_segment(const Face& f) const {
+    std::vector<std::uint32_t> a, b, c;
+    segments_of(f[0], a);
+    if (a.empty()) return false;
+    segments_of(f[1], b);
+    segments_of(f[2], c);
+    for (std::uint32_t s : a)
+      if (std::find(b.begin(), b.end(), s) != b.end() && std::find(c.begin(), c.end(), s) != c.end())
+        return true;
+    return false;
+  }
+
+  Point3 centroid(const Face& f) const {
+    const Point3 &a = dt_.point(f[0]), &b = dt_.point(f[1]), &c = dt_.point(f[2]);
+    return {(a.x + b.x + c.x) / 3, (a.y + b.y + c.y) / 3, (a.z + b.z + c.z) / 3};
+  }
+
+  Point3 circumcentre(const CellVertices& cv) const {
+    return collarmesh::circumcentre(dt_.point(cv[0]), dt_.point(cv[1]), dt_.point(cv[2]),
+                                    dt_.point(cv[3]));
+  }
+
+  // --- insertion -------------------------------------------------------------------------------
+
+  void progress() {
+    if (!o_.progress) return;
+    const double s = seconds();
+    if (s - last_progress_ < 0.25) return;
+    last_progress_ = s;
+    o_.progress({phase_, dt_.size(), seg_q_.size() + face_q_.size() + tet_q_.size(), s});
+  }
+
+  // Inserts x; queues what its insertion may have broken (subsegments and subfacets at the
+  // vertices of its cavity) and, in the quality phase, the new cells. The new vertex, or none.
+  VertexId put(const Point3& x, const VertexInfo& info, VertexId hint) {
+    if (dt_.size() >= o_.max_points) {
+      throw RefineLimitReached(
+          "refine: the vertex guard stopped the refinement at " + std::to_string(dt_.size()) +
+              " vertices (--max-points), working near (" + std::to_string(last_where_.x) + ", " +
+              std::to_string(last_where_.y) + ", " + std::to_string(last_where_.z) +
+              ") in the " + phase_ + " phase; so far " + std::to_string(st_.subsegment_splits) +
+              " subsegment, " + std::to_string(st_.arc_splits) + " arc and " +
+              std::to_string(st_.subfacet_splits) + " subfacet splits (" +
+              std::to_string(st_.subfacet_fallbacks) + " at a centroid), " +
+              std::to_string(st_.circumcentres) + " circumcentres",
+          dt_.size(), last_where_);
+    }
+    last_where_ = x;
+    const auto zone = dt_.conflict_zone(x, hint).vertices;
+    const auto ins = dt_.insert(x, info, hint);
+    if (!ins.inserted) {
+      // A free vertex that turns out to lie where a facet or segment vertex is wanted becomes
+      // one, so that the facet's plane triangulation has it.
+      if (dt_.info(ins.id).kind == VertexKind::free && info.kind != VertexKind::free &&
+          info.kind != VertexKind::on_segment) {
+        dt_.set_info(ins.id, info);
+        add_to_planes(ins.id);
+        std::vector<VertexId> around = dt_.neighbours(ins.id);
+        around.push_back(ins.id);
+        std::sort(around.begin(), around.end());
+        queue_around(ins.id, around);
+        return ins.id;
+      }
+      return delaunay::none;
+    }
+    const VertexId v = ins.id;
+    grow_vertex_maps();
+    add_to_planes(v);
+    // A subfacet or subsegment the insertion removed had all its corners on the cavity's
+    // boundary; new subfacets of v's facets have v as a corner.
+    std::vector<VertexId> around = zone;
+    around.push_back(v);
+    std::sort(around.begin(), around.end());
+    queue_around(v, around);
+    for (VertexId u : zone)
+      queue_around(u, around);
+    if (quality_) tag_star(v);
+    progress();
+    return v;
+  }
+
+  // Queues the subsegments and subfacets at u whose corners are all in `among` (sorted).
+  void queue_around(VertexId u, const std::vector<VertexId>& among) {
+    auto in = [&](VertexId w) { return std::binary_search(among.begin(), among.end(), w); };
+    std::vector<std::pair<std::uint32_t, std::size_t>> at;
+    subsegments_at(u, at);
+    for (const auto& [s, i] : at)
+      if (in(g_.segments[s].vertices[i]) && in(g_.segments[s].vertices[i + 1]))
+        queue_segment(g_.segments[s].vertices[i], g_.segments[s].vertices[i + 1]);
+    for (std::uint32_t f : member_.facets_of(dt_.info(u))) {
+      const FacetPlane& fp = planes_[f];
+      const auto h = fp.handle.find(u);
+      if (h == fp.handle.end()) continue;
+      auto fc = fp.dt.incident_faces(h->second), done = fc;
+      if (fc == nullptr) continue;
+      do {
+        if (!fp.dt.is_infinite(fc) && in(fc->vertex(0)->info()) && in(fc->vertex(1)->info()) &&
+            in(fc->vertex(2)->info()))
+          queue_face(f, sorted(fc->vertex(0)->info(), fc->vertex(1)->info(),
+                               fc->vertex(2)->info()));
+      } while (++fc != done);
+    }
+  }
+
+  void queue_segment(VertexId u, VertexId w) {
+    const auto key = std::minmax(u, w);
+    if (seg_pending_.insert(key).second) seg_q_.push_back(key);
+  }
+  void queue_face(std::uint32_t f, const Face& face) {
+    if (face_pending_.insert({f, face}).second) face_q_.push_back({f, face});
+  }
+
+  // Region tags of the cells a new vertex v made: across each cavity face from the cell that
+  // was there, then around v across faces on no facet.
+  void tag_star(VertexId v) {
+    auto star = dt_.star(v);
+    std::vector<std::int64_t> tag(star.size(), -1);
+    auto opposite = [&](const CellVertices& cv) {
+      Face f{};
+      int k = 0;
+      for (VertexId w : cv)
+        if (w != v) f[k++] = w;
+      std::sort(f.begin(), f.end());
+      return f;
+    };
+    for (std::size_t i = 0; i < star.size(); ++i) {
+      const Face f = opposite(star[i].cell);
+      if (member_.facet_of_face(dt_, f[0], f[1], f[2]) >= 0) continue;
+      tag[i] = star[i].opposite_infinite ? 0 : star[i].opposite_tag;
+    }
+    // Cells around v sharing a face (v, x, y): keyed by the edge (x, y).
+    std::map<std::pair<VertexId, VertexId>, std::vector<std::size_t>> by_edge;
+    for (std::size_t i = 0; i < star.size(); ++i) {
+      const Face f = opposite(star[i].cell);
+      by_edge[{f[0], f[1]}].push_back(i);
+      by_edge[{f[0], f[2]}].push_back(i);
+      by_edge[{f[1], f[2]}].push_back(i);
+    }
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (const auto& [e, cells] : by_edge) {
+        if (cells.size() != 2) continue;
+        const std::size_t a = cells[0], b = cells[1];
+        if ((tag[a] < 0) == (tag[b] < 0)) continue;
+        if (member_.facet_of_face(dt_, v, e.first, e.second) >= 0) continue;
+        if (tag[a] < 0)
+          tag[a] = tag[b];
+        else
+          tag[b] = tag[a];
+        changed = true;
+      }
+    }
+    for (std::size_t i = 0; i < star.size(); ++i) {
+      const std::uint32_t t = tag[i] < 0 ? 0 : std::uint32_t(tag[i]);
+      dt_.set_cell_tag(star[i].cell, t);
+      if (t > 0) consider(star[i].cell, t);
+    }
+  }
+
+  // --- quality ---------------------------------------------------------------------------------
+
+  bool poor(const CellVertices& cv, std::uint32_t tag) const {
+    if (member_.on_one_facet(dt_, cv)) return false; // flat on a facet: dropped from the mesh
+    const Point3 &a = dt_.point(cv[0]), &b = dt_.point(cv[1]), &c = dt_.point(cv[2]),
+                 &d = dt_.point(cv[3]);
+    if (radius_edge_ratio(a, b, c, d) > p_.mu) return true;
+    if (o_.max_edge > 0) {
+      const Point3* q[4] = {&a, &b, &c, &d};
+      for (int i = 0; i < 4; ++i)
+        for (int j = i + 1; j < 4; ++j)
+          if (dist(*q[i], *q[j]) > o_.max_edge) return true;
+    }
+    const double vmax = tag < region_max_volume_.size() ? region_max_volume_[tag] : o_.max_volume;
+    if (vmax > 0 && std::abs(dot(sub(b, a), cross(sub(c, a), sub(d, a)))) / 6 > vmax) return true;
+    return false;
+  }
+
+  void consider(const CellVertices& cv, std::uint32_t tag) {
+    if (!poor(cv, tag)) return;
+    const double r = radius_edge_ratio(dt_.point(cv[0]), dt_.point(cv[1]), dt_.point(cv[2]),
+                                       dt_.point(cv[3]));
+    tet_q_.push({std::isfinite(r) ? r : 1e300, cv});
+  }
+
+  // Works through the poor tetrahedra, restoring conformity after each.
+  void drain() {
+    while (!tet_q_.empty()) {
+      const auto [prio, cv] = tet_q_.top();
+      tet_q_.pop();
+      (void)prio;
+      const auto tag = dt_.cell_tag(cv);
+      if (!tag || *tag == 0 || !poor(cv, *tag)) continue;
+      improve(cv);
+      conform();
+    }
+  }
+
+  // Tries to remove the poor tetrahedron cv by its circumcentre.
+  void improve(const CellVertices& cv) {
+    const Point3 x = circumcentre(cv);
+    if (!is_finite(x)) {
+      ++st_.left_unsplittable;
+      return;
+    }
+    if (region_dirty_) rebuild_region();
+    if (region_.contains(x)) {
+      left_.push_back(cv);
+      return;
+    }
+    // Walk from the tetrahedron to its circumcentre: the first face on a facet crossed is the
+    // subfacet the circumcentre lies beyond (Shewchuk's and TetGen's rule: split it instead).
+    {
+      const Point3 g = mul(0.25, add(add(dt_.point(cv[0]), dt_.point(cv[1])),
+                                     add(dt_.point(cv[2]), dt_.point(cv[3]))));
+      bool left_hull = false;
+      const auto path = dt_.cells_along(g, x, cv[0], 100000, &left_hull);
+      for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+        Face shared{};
+        int n = 0;
+        for (VertexId v : path[k])
+          if (std::find(path[k + 1].begin(), path[k + 1].end(), v) != path[k + 1].end() && n < 3)
+            shared[n++] = v;
+        if (n != 3) continue;
+        std::sort(shared.begin(), shared.end());
+        const std::int32_t facet = member_.facet_of_face(dt_, shared[0], shared[1], shared[2]);
+        if (facet < 0 || on_one_segment(shared)) continue;
+        ++st_.rejected;
+        split_subfacet(std::uint32_t(facet),
+                       subfacet_at(std::uint32_t(facet), centroid(shared), shared));
+        requeue(cv);
+        return;
+      }
+      if (left_hull) {
+        ++st_.left_unsplittable;
+        return;
+      }
+    }
+    std::size_t infinite = 0;
+    const auto cells = dt_.conflict_cell_list(x, cv[0], &infinite);
+    if (cells.empty()) {
+      ++st_.left_unsplittable;
+      return;
+    }
+    std::vector<VertexId> zone;
+    for (const auto& c : cells)
+      zone.insert(zone.end(), c.begin(), c.end());
+    std::sort(zone.begin(), zone.end());
+    zone.erase(std::unique(zone.begin(), zone.end()), zone.end());
+
+    if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, zone)) {
+      ++st_.rejected;
+      requeue(cv);
+      return;
+    }
+    // Subfacets the insertion would remove (a face of two conflict cells) or encroach.
+    std::map<Face, int> faces;
+    for (const auto& c : cells)
+      for (int k = 0; k < 4; ++k)
+        ++faces[sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4])];
+    for (const auto& [f, n] : faces) {
+      const std::int32_t facet = member_.facet_of_face(dt_, f[0], f[1], f[2]);
+      if (facet < 0 || on_one_segment(f)) continue;
+      if (n == 2 || encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2]))) {
+        ++st_.rejected;
+        split_subfacet(std::uint32_t(facet), subfacet_at(std::uint32_t(facet), centroid(f), f));
+        requeue(cv);
+        return;
+      }
+    }
+    if (infinite > 0) {
+      ++st_.left_unsplittable;
+      return;
+    }
+    if (put(x, {VertexKind::free, -1, 0}, cv[0]) != delaunay::none) ++st_.circumcentres;
+  }
+
+  // The subfacet of facet f (a triangle of its plane triangulation) holding x, a point of f; the
+  // tetrahedralization's face on f may be another triangulation of cocircular corners.
+  Face subfacet_at(std::uint32_t f, const Point3& x, const Face& otherwise) const {
+    const FacetPlane& fp = planes_[f];
+    const auto fh = fp.dt.locate(fp.flat(x));
+    if (fh == nullptr || fp.dt.is_infinite(fh)) return otherwise;
+    return sorted(fh->vertex(0)->info(), fh->vertex(1)->info(), fh->vertex(2)->info());
+  }
+
+  // A rejected tetrahedron is tried again, at most kMaxRejections times: a split that leaves it
+  // standing that often is not making progress on it (rounding, or a face on a facet that no
+  // split in the facet's plane reaches), and it is left, counted apart from the adaptive rule.
+  static constexpr int kMaxRejections = 8;
+  void requeue(const CellVertices& cv) {
+    const auto tag = dt_.cell_tag(cv);
+    if (!tag || *tag == 0) return;
+    CellVertices key = cv;
+    std::sort(key.begin(), key.end());
+    if (++rejections_[key] > kMaxRejections) {
+      stuck_.push_back(cv);
+      return;
+    }
+    consider(cv, *tag);
+  }
+
+  // --- conformity ------------------------------------------------------------------------------
+
+  void conform() {
+    while (!seg_q_.empty() || !face_q_.empty()) {
+      if (!seg_q_.empty()) {
+        const auto [u, w] = seg_q_.front();
+        seg_q_.pop_front();
+        seg_pending_.erase({u, w});
+        std::uint32_t s = 0;
+        std::size_t i = 0;
+        if (!subsegment_of(u, w, s, i)) continue;
+        if (subsegment_missing(s, u, w)) {
+          ++st_.subsegment_splits;
+          split_subsegment(s, i);
+        }
+        continue;
+      }
+      const auto [f, face] = face_q_.front();
+      face_q_.pop_front();
+      face_pending_.erase({f, face});
+      if (subfacet_missing(f, face)) split_subfacet(f, face);
+    }
+  }
+
+  bool subsegment_missing(std::uint32_t s, VertexId u, VertexId w) const {
+    if (!dt_.is_edge(u, w)) return true;
+    for (std::uint32_t f : member_.segment_facets(s)) {
+      const FacetPlane& fp = planes_[f];
+      const auto hu = fp.handle.find(u), hw = fp.handle.find(w);
+      if (hu == fp.handle.end() || hw == fp.handle.end()) continue;
+      if (!fp.dt.is_edge(hu->second, hw->second)) return true;
+    }
+    return false;
+  }
+
+  // Whether `face`, a triangle of facet f's plane triangulation, is a subfacet (inside f) that
+  // the tetrahedralization lacks: neither a face of it, nor covered (at its centroid) by a face on
+  // f around its corners (cocircular corners: the two triangulations may choose differently).
+  bool subfacet_missing(std::uint32_t f, const Face& face) const {
+    const FacetPlane& fp = planes_[f];
+    Dt2::Vertex_handle h[3];
+    for (int k = 0; k < 3; ++k) {
+      const auto it = fp.handle.find(face[k]);
+      if (it == fp.handle.end()) return false;
+      h[k] = it->second;
+    }
+    Dt2::Face_handle fh;
+    if (!fp.dt.is_face(h[0], h[1], h[2], fh) || on_one_segment(face)) return false;
+    const Point3 g = centroid(face);
+    if (!member_.inside_facet(f, g)) return false;
+    if (dt_.is_face(face[0], face[1], face[2])) return false;
+    for (VertexId corner : face)
+      for (const auto& cv : dt_.incident_cells(corner))
+        for (int k = 0; k < 4; ++k) {
+          const Face t = sorted(cv[(k + 1) % 4], cv[(k + 2) % 4], cv[(k + 3) % 4]);
+          if (std::find(t.begin(), t.end(), corner) == t.end()) continue;
+          if (member_.facet_of_face(dt_, t[0], t[1], t[2]) != std::int32_t(f)) continue;
+          if (inside_triangle(g, dt_.point(t[0]), dt_.point(t[1]), dt_.point(t[2]))) return false;
+        }
+    return true;
+  }
+
+  // Splits a subsegment that x encroaches, if any, among those at the vertices of `zone`.
+  bool split_encroached_subsegment(const Point3& x, const std::vector<VertexId>& zone) {
+    std::vector<std::pair<std::uint32_t, std::size_t>> at;
+    for (VertexId u : zone) {
+      subsegments_at(u, at);
+      for (const auto& [s, i] : at) {
+        const auto& gs = g_.segments[s];
+        if (encroaches_subsegment(x, gs.points[i], gs.points[i + 1])) {
+          ++st_.subsegment_splits;
+          split_subsegment(s, i);
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
+  // Splits an arc that x encroaches, if any, among those ending at the vertices of `zone`.
+  bool split_encroached_arc(const Point3& x, const std::vector<VertexId>& zone) {
+    for (VertexId u : zone) {
+      if (u >= arcs_at_.size()) continue;
+      const auto arcs = arcs_at_[u]; // split_arc changes the list
+      for (std::uint32_t a : arcs)
+        if (arc_alive_[a] && c_.arcs[a].sweep >= 2 * kMinArcSweep &&
+            encroaches_arc(x, c_.arcs[a], kArcLens)) {
+          split_arc(a);
+          return true;
+        }
+    }
+    return false;
+  }
+
+  void split_subfacet(std::uint32_t f, const Face& face) {
+    const Point3 &a = dt_.point(face[0]), &b = dt_.point(face[1]), &c = dt_.point(face[2]);
+    Point3 x = collarmesh::circumcentre(a, b, c);
+    if (!is_finite(x)) x = centroid(face);
+    const auto zone = dt_.conflict_zone(x, face[0]).vertices;
+    if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, zone)) return;
+    if (!member_.inside_facet(f, x)) {
+      // Theory says an outside circumcentre encroaches the facet's boundary; rounding, or a
+      // protection the collar lacks after a dropped arc, can say otherwise. The centroid is
+      // inside the facet and splits the subfacet all the same.
+      ++st_.subfacet_fallbacks;
+      x = centroid(face);
+    }
+    VertexId nv = put(x, {VertexKind::on_facet, std::int32_t(f), 0}, face[0]);
+    if (nv == delaunay::none) {
+      // The circumcentre is a vertex already (a face can be Delaunay with a vertex at its
+      // circumcentre, its empty sphere bulging to one side): the centroid splits it.
+      ++st_.subfacet_fallbacks;
+      nv = put(centroid(face), {VertexKind::on_facet, std::int32_t(f), 0}, face[0]);
+    }
+    if (nv != delaunay::none) ++st_.subfacet_splits;
+  }
+
+  // --- arcs ------------------------------------------------------------------------------------
+
+  std::uint32_t add_collar_point(const Point3& x, std::uint32_t f, VertexId hint) {
+    const VertexId v = put(x, {VertexKind::collar_point, std::int32_t(f), 0}, hint);
+    c_.points.push_back(x);
+    c_.point_facet.push_back(f);
+    c_.point_vertex.push_back(v == delaunay::none ? *dt_.find(x, hint) : v);
+    return std::uint32_t(c_.points.size() - 1);
+  }
+
+  std::uint32_t add_arc(const CollarArc& a, std::array<VertexId, 2> owner,
+                        std::array<std::uint32_t, 2> span) {
+    c_.arcs.push_back(a);
+    arc_span_.push_back(span);
+    arc_alive_.push_back(1);
+    arc_owner_.push_back(owner);
+    const auto id = std::uint32_t(c_.arcs.size() - 1);
+    grow_vertex_maps();
+    arcs_at_[c_.point_vertex[a.from]].push_back(id);
+    arcs_at_[c_.point_vertex[a.to]].push_back(id);
+    own(id);
+    return id;
+  }
+
+  void kill_arc(std::uint32_t a) {
+    arc_alive_[a] = 0;
+    for (std::uint32_t end : {c_.arcs[a].from, c_.arcs[a].to}) {
+      auto& l = arcs_at_[c_.point_vertex[end]];
+      l.erase(std::remove(l.begin(), l.end(), a), l.end());
+    }
+  }
+
+  // Splits arc a at its middle into two arcs of the same circle (Claim 4.12: their lenses lie
+  // in a's, so the protection only shrinks).
+  void split_arc(std::uint32_t a) {
+    const CollarArc arc = c_.arcs[a];
+    Point3 m = arc.at(arc.sweep / 2);
+    if (arc.kind == ArcKind::cap && arc_owner_[a][1] != delaunay::none)
+      m = off_diametral_ball(m, dt_.point(arc_owner_[a][0]), dt_.point(arc_owner_[a][1]));
+    ++st_.arc_splits;
+    kill_arc(a);
+    const std::uint32_t mp = add_collar_point(m, arc.facet, c_.point_vertex[arc.from]);
+    CollarArc a1 = arc, a2 = arc;
+    a1.sweep = a2.sweep = arc.sweep / 2;
+    a1.to = a2.from = mp;
+    const double h = arc.sweep / 2;
+    a2.e1 = add(mul(std::cos(h), arc.e1), mul(std::sin(h), arc.e2));
+    a2.e2 = add(mul(-std::sin(h), arc.e1), mul(std::cos(h), arc.e2));
+    a1.closing = a2.closing = {arc.anchor};
+    add_arc(a1, arc_owner_[a], arc_span_[a]);
+    add_arc(a2, arc_owner_[a], arc_span_[a]);
+  }
+
+  // The live cap arcs of subsegment (u, w), and the live join or gate arcs over vertex u.
+  std::vector<std::uint32_t> arcs_owned(VertexId u, VertexId w, ArcKind kind) const {
+    std::vector<std::uint32_t> out;
+    if (u >= owned_.size()) return out;
+    for (std::uint32_t a : owned_[u]) {
+      if (!arc_alive_[a] || c_.arcs[a].kind != kind) continue;
+      const auto& o = arc_owner_[a];
+      if (kind == ArcKind::cap ? ((o[0] == u && o[1] == w) || (o[0] == w && o[1] == u))
+                               : o[0] == u)
+        out.push_back(a);
+    }
+    return out;
+  }
+
+  // --- subsegments -----------------------------------------------------------------------------
+
+  // Splits subsegment i of segment s at its parametric midpoint, replaces its arcs, and re-grooms
+  // locally: a neighbouring non-end subsegment more than beta times longer than a half is split
+  // too (Theorem 4.2 iii).
+  void split_subsegment(std::uint32_t s, std::size_t i) {
+    std::vector<std::pair<std::uint32_t, VertexId>> work; // (segment, vertex at start of subsegment)
+    work.push_back({s, g_.segments[s].vertices[i]});
+    bool first = true;
+    while (!work.empty()) {
+      const auto [ss, u] = work.back();
+      work.pop_back();
+      const long ii = index_on(ss, u);
+      auto& gs = g_.segments[ss];
+      if (ii < 0 || std::size_t(ii) + 1 >= gs.t.size()) continue;
+      const std::size_t j = std::size_t(ii);
+      if (!first) ++st_.regroom_splits;
+      first = false;
+      split_one(ss, j);
+
+      // After the split, the halves are j and j + 1; the neighbours j - 1 and j + 2.
+      const std::size_t k = gs.t.size() - 1; // subsegments
+      const double half = dist(gs.points[j], gs.points[j + 1]);
+      auto unbalanced = [&](std::size_t n) {
+        return n >= 1 && n + 1 < k && dist(gs.points[n], gs.points[n + 1]) > p_.beta * half;
+      };
+      if (j >= 1 && unbalanced(j - 1)) work.push_back({ss, gs.vertices[j - 1]});
+      if (unbalanced(j + 2)) work.push_back({ss, gs.vertices[j + 2]});
+    }
+    region_dirty_ = true;
+  }
+
+  void split_one(std::uint32_t s, std::size_t i) {
+    auto& gs = g_.segments[s];
+    const std::size_t k = gs.t.size() - 1;
+    const VertexId u = gs.vertices[i], w = gs.vertices[i + 1];
+    const double t = (gs.t[i] + gs.t[i + 1]) / 2;
+    const Point3& a = plc_.points[plc_.segments[s].a];
+    const Point3& b = plc_.points[plc_.segments[s].b];
+    const Point3 m{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.z + t * (b.z - a.z)};
+    // The arcs that change: the caps of (u, w); the joins over u and w; gates next to an end.
+    const auto caps = arcs_owned(u, w, ArcKind::cap);
+    std::vector<std::uint32_t> joins_u = arcs_owned(u, delaunay::none, ArcKind::join),
+                               joins_w = arcs_owned(w, delaunay::none, ArcKind::join);
+    std::vector<std::uint32_t> gates = arcs_owned(u, delaunay::none, ArcKind::gate);
+    const auto gw = arcs_owned(w, delaunay::none, ArcKind::gate);
+    gates.insert(gates.end(), gw.begin(), gw.end());
+    const bool end = i == 0 || i + 1 == k;
+
+    gs.t.insert(gs.t.begin() + long(i) + 1, t);
+    gs.points.insert(gs.points.begin() + long(i) + 1, m);
+    // The vertex gets the next dense id; the segment lists know it before the insertion queues
+    // the subsegments around it.
+    gs.vertices.insert(gs.vertices.begin() + long(i) + 1, VertexId(dt_.size()));
+    const VertexId mv = put(m, {VertexKind::on_segment, std::int32_t(s), t}, u);
+    gs.vertices[i + 1] = mv == delaunay::none ? *dt_.find(m, u) : mv;
+    const VertexId x = gs.vertices[i + 1];
+    queue_segment(u, x);
+    queue_segment(x, w);
+
+    for (std::uint32_t g : gates) {
+      kill_arc(g);
+      ++st_.arcs_dropped;
+    }
+    if (end || !o_.rebuild_arcs) {
+      for (std::uint32_t j : joins_u) {
+        kill_arc(j);
+        ++st_.arcs_dropped;
+      }
+      for (std::uint32_t j : joins_w) {
+        kill_arc(j);
+        ++st_.arcs_dropped;
+      }
+      for (std::uint32_t a : caps) {
+        kill_arc(a);
+        ++st_.arcs_dropped;
+      }
+      return;
+    }
+    // Rebuild, per side (facet, direction u into it) of each cap arc of (u, w): caps on the two
+    // halves, the join over m, and the joins over u and w to the neighbours' caps.
+    // One rebuild per arc the collar had there (its pieces share a span).
+    std::set<std::array<std::uint32_t, 2>> done;
+    for (std::uint32_t ca : caps) {
+      const CollarArc old = c_.arcs[ca];
+      const auto span = arc_span_[ca];
+      kill_arc(ca);
+      if (!done.insert(span).second) continue;
+      const Point3 side = unit(sub(mid(c_.points[span[0]], c_.points[span[1]]), old.center));
+      const std::uint32_t f = old.facet;
+      auto cap = [&](VertexId p, VertexId q) {
+        auto cp = cap_points(dt_.point(p), dt_.point(q), side, alpha_);
+        for (auto& x : cp)
+          x = off_diametral_ball(x, dt_.point(p), dt_.point(q));
+        const std::uint32_t n = add_collar_point(cp[0], f, p);
+        const std::uint32_t fr = add_collar_point(cp[1], f, q);
+        CollarArc arc;
+        arc.kind = ArcKind::cap;
+        arc.facet = f;
+        arc.segment = std::int32_t(s);
+        arc.center = mid(dt_.point(p), dt_.point(q));
+        arc.radius = dist(dt_.point(p), dt_.point(q)) / 2;
+        arc_between(arc, n, fr, add(arc.center, mul(arc.radius, side)));
+        arc.closing = {dt_.point(q), dt_.point(p)};
+        arc.anchor = arc.center;
+        add_arc(arc, {p, q}, {n, fr});
+        ++st_.arcs_replaced;
+        return std::pair{n, fr};
+      };
+      const auto [n1, f1] = cap(u, x);
+      const auto [n2, f2] = cap(x, w);
+      join(f, s, gs.points[i], m, gs.points[i + 2], f1, n2, x, side);
+      // The joins over u and w on this side: their pieces go, one join to the new cap replaces
+      // them, from the cap point of the neighbouring cap (the join's original end).
+      auto on_side = [&](std::uint32_t j) {
+        const CollarArc& a = c_.arcs[j];
+        return a.facet == f && dot(sub(a.at(a.sweep / 2), a.anchor), side) > 0;
+      };
+      std::set<std::array<std::uint32_t, 2>> rebuilt;
+      for (std::uint32_t j : joins_u)
+        if (arc_alive_[j] && on_side(j)) {
+          const auto js = arc_span_[j];
+          kill_arc(j);
+          if (i >= 1 && rebuilt.insert(js).second)
+            join(f, s, gs.points[i - 1], gs.points[i], m, js[0], n1, u, side);
+        }
+      for (std::uint32_t j : joins_w)
+        if (arc_alive_[j] && on_side(j)) {
+          const auto js = arc_span_[j];
+          kill_arc(j);
+          if (i + 3 < gs.points.size() && rebuilt.insert(js).second)
+            join(f, s, m, gs.points[i + 2], gs.points[i + 3], f2, js[1], w, side);
+        }
+    }
+  }
+
+  // Sets e1, e2 and sweep of `arc` (centre, radius set) to run from collar point `from` to `to`
+  // the way that passes `via`.
+  void arc_between(CollarArc& arc, std::uint32_t from, std::uint32_t to, const Point3& via) {
+    const Point3 n = unit(plc_.facets[arc.facet].normal);
+    arc.from = from;
+    arc.to = to;
+    arc.e1 = unit(sub(c_.points[from], arc.center));
+    arc.e2 = unit(cross(n, arc.e1));
+    auto angle = [&](const Point3& x) {
+      const Point3 v = sub(x, arc.center);
+      double t = std::atan2(dot(v, arc.e2), dot(v, arc.e1));
+      return t < 0 ? t + 2 * M_PI : t;
+    };
+    double end = angle(c_.points[to]);
+    if (angle(via) > end) {
+      arc.e2 = mul(-1, arc.e2);
+      end = angle(c_.points[to]);
+    }
+    arc.sweep = end;
+  }
+
+  // The join arc over x1 (vertex xv) between collinear (x0, x1), (x1, x2), from collar point
+  // `from` (cap point of the first near x1) to `to` (of the second), on the side `side`.
+  void join(std::uint32_t f, std::uint32_t s, const Point3& x0, const Point3& x1, const Point3& x2,
+            std::uint32_t from, std::uint32_t to, VertexId xv, const Point3& side) {
+    const Circle jc = join_circle(x0, x1, x2, alpha_);
+    CollarArc arc;
+    arc.kind = ArcKind::join;
+    arc.facet = f;
+    arc.segment = std::int32_t(s);
+    arc.center = jc.center;
+    arc.radius = jc.radius;
+    const Point3 chord = mid(c_.points[from], c_.points[to]);
+    Point3 dir = sub(chord, jc.center);
+    if (norm(dir) == 0) dir = side;
+    arc_between(arc, from, to, add(jc.center, mul(jc.radius, unit(dir))));
+    arc.closing = {x1};
+    arc.anchor = x1;
+    add_arc(arc, {xv, delaunay::none}, {from, to});
+    ++st_.arcs_replaced;
+  }
+};
+
+} // namespace
+
+TetMesh refine(CollaredPlc& c, const std::vector<std::vector<std::array<PointId, 3>>>& tri,
+               const Parameters& p, const RefineOptions& options, RefineStats* stats) {
+  RefineStats local;
+  RefineStats& st = stats ? *stats : local;
+  st = RefineStats{};
+  if (c.groomed.dt.dimension() < 3)
+    throw std::invalid_argument("refine: the input spans no volume (its points are coplanar)");
+  return Refiner(c, tri, p, options, st).run();
+}
+
+} // namespace collarmesh
