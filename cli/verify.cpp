@@ -71,7 +71,10 @@ json to_json(const VerifyResult& r) {
                   {"worst", v.quality.worst},
                   {"min_dihedral_deg", v.quality.min_dihedral_deg},
                   {"max_dihedral_deg", v.quality.max_dihedral_deg},
-                  {"above_mu_in_collar", nullptr}};
+                  {"above_mu_in_collar", v.quality.above_mu_in_collar},
+                  {"first_above_mu_outside_collar", v.quality.first_outside_collar},
+                  {"sharp_segments", v.quality.sharp.sharp_segments},
+                  {"sharp_points", v.quality.sharp.sharp_points}};
   if (v.grading.computed)
     j["grading"] = {{"computed", true},
                     {"nn_over_lfs_min", v.grading.min_ratio},
@@ -100,10 +103,13 @@ void print_text(const VerifyResult& r, std::FILE* out) {
   const auto& q = v.quality;
   fmt::print(out,
              "  (c) quality: {} of {} tetrahedra above mu ({:.3g}%), radius-edge up to "
-             "{:.6g}; dihedral angles {:.3g} to {:.3g} deg; whether the poor ones lie in "
-             "the collar region: not known (the mesh carries no collar)\n",
+             "{:.6g}; dihedral angles {:.3g} to {:.3g} deg; {} of those above mu in the collar "
+             "region ({} sharp segments, {} sharp points)\n",
              q.above_mu, v.delaunay.tets, 100 * q.fraction_above_mu, q.max_ratio,
-             q.min_dihedral_deg, q.max_dihedral_deg);
+             q.min_dihedral_deg, q.max_dihedral_deg, q.above_mu_in_collar,
+             q.sharp.sharp_segments, q.sharp.sharp_points);
+  if (!q.first_outside_collar.empty())
+    fmt::print(out, "      first above mu outside the collar region: {}\n", q.first_outside_collar);
   fmt::print(out, "      radius-edge");
   for (std::size_t b = 0; b < q.histogram.size(); ++b)
     fmt::print(out, "  [{:g},{}): {}", QualityReport::bin_lows[b],

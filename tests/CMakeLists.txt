@@ -52,7 +52,11 @@ collarmesh_unit_test(test_verify_mesh collarmesh_groom collarmesh_importers)
 collarmesh_unit_test(test_collar collarmesh_collar collarmesh_importers)
 collarmesh_unit_test(test_encroach collarmesh_refine)
 collarmesh_unit_test(test_domain collarmesh_domain collarmesh_groom collarmesh_importers)
+collarmesh_unit_test(test_refine collarmesh_refine collarmesh_importers)
 collarmesh_unit_test(test_export_mesh collarmesh_exporters collarmesh_importers)
+add_test(NAME e2e_mesh_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/mesh_cli.sh $<TARGET_FILE:collarmesh>
+          ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_mesh)
 add_test(NAME e2e_verify_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/verify_cli.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_verify)

@@ -167,6 +167,11 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
     std::uint32_t c0, c1; // c1 == c0 on the hull
   };
   std::vector<FacetFace> facet_faces;
+  // A tetrahedron flat on a facet lies in the facet's plane: it is a wall, not a passage (a face
+  // of it whose centroid rounds outside the facet must not connect the two sides).
+  std::vector<char> flat(cells.size(), 0);
+  for (std::uint32_t c = 0; c < cells.size(); ++c)
+    flat[c] = member.on_one_facet(dt, cells[c]) ? 1 : 0;
   for (std::size_t i = 0; i < faces.size();) {
     std::size_t j = i + 1;
     while (j < faces.size() && faces[j].v == faces[i].v)
@@ -175,6 +180,8 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
     const std::int32_t f = facet_of_face(faces[i].v);
     if (f >= 0) {
       facet_faces.push_back({faces[i].v, f, c0, c1});
+    } else if (flat[c0] || flat[c1]) {
+      // no passage through a flat tetrahedron
     } else if (c1 == c0) {
       touches_hull[c0] = 1;
     } else {
@@ -247,7 +254,7 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
   std::vector<char> seen_region(rep.components, 0);
   for (std::uint32_t c = 0; c < cells.size(); ++c) {
     const auto id = component[c];
-    if (member.on_one_facet(dt, cells[c])) {
+    if (flat[c]) {
       ++rep.flat_on_facet;
       continue;
     }

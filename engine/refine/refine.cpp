@@ -513,10 +513,13 @@ private:
       return;
     }
     if (region_dirty_) rebuild_region();
-    if (region_.contains(x)) {
+    // The adaptive rule: a circumcentre in the collar region that would be rejected (it
+    // encroaches, or lies beyond, a protected element) leaves its tetrahedron; one that would
+    // not is inserted like any other.
+    const bool in_region = region_.contains(x);
+    auto leave = [&]() {
       left_.push_back(cv);
-      return;
-    }
+    };
     // Walk from the tetrahedron to its circumcentre: the first face on a facet crossed is the
     // subfacet the circumcentre lies beyond (Shewchuk's and TetGen's rule: split it instead).
     {
@@ -534,6 +537,7 @@ private:
         std::sort(shared.begin(), shared.end());
         const std::int32_t facet = member_.facet_of_face(dt_, shared[0], shared[1], shared[2]);
         if (facet < 0 || on_one_segment(shared)) continue;
+        if (in_region) return leave();
         ++st_.rejected;
         split_subfacet(std::uint32_t(facet),
                        subfacet_at(std::uint32_t(facet), centroid(shared), shared));
@@ -557,6 +561,7 @@ private:
     std::sort(zone.begin(), zone.end());
     zone.erase(std::unique(zone.begin(), zone.end()), zone.end());
 
+    if (in_region && (encroached_subsegment(x, zone) || encroached_arc(x, zone))) return leave();
     if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, zone)) {
       ++st_.rejected;
       requeue(cv);
@@ -571,6 +576,7 @@ private:
       const std::int32_t facet = member_.facet_of_face(dt_, f[0], f[1], f[2]);
       if (facet < 0 || on_one_segment(f)) continue;
       if (n == 2 || encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2]))) {
+        if (in_region) return leave();
         ++st_.rejected;
         split_subfacet(std::uint32_t(facet), subfacet_at(std::uint32_t(facet), centroid(f), f));
         requeue(cv);
@@ -669,6 +675,28 @@ private:
           if (inside_triangle(g, dt_.point(t[0]), dt_.point(t[1]), dt_.point(t[2]))) return false;
         }
     return true;
+  }
+
+  // Whether x encroaches a subsegment, or an arc, at the vertices of `zone`.
+  bool encroached_subsegment(const Point3& x, const std::vector<VertexId>& zone) const {
+    std::vector<std::pair<std::uint32_t, std::size_t>> at;
+    for (VertexId u : zone) {
+      subsegments_at(u, at);
+      for (const auto& [s, i] : at)
+        if (encroaches_subsegment(x, g_.segments[s].points[i], g_.segments[s].points[i + 1]))
+          return true;
+    }
+    return false;
+  }
+  bool encroached_arc(const Point3& x, const std::vector<VertexId>& zone) const {
+    for (VertexId u : zone) {
+      if (u >= arcs_at_.size()) continue;
+      for (std::uint32_t a : arcs_at_[u])
+        if (arc_alive_[a] && c_.arcs[a].sweep >= 2 * kMinArcSweep &&
+            encroaches_arc(x, c_.arcs[a], kArcLens))
+          return true;
+    }
+    return false;
   }
 
   // Splits a subsegment that x encroaches, if any, among those at the vertices of `zone`.

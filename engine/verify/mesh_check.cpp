@@ -2,6 +2,8 @@
 // only the PLC, the facet triangulations and the mesh; it shares nothing with the mesher.
 #include "collarmesh/mesh_check.hpp"
 
+#include "collarmesh/collar_region.hpp"
+
 #include "kd_points.hpp"
 
 #include <CGAL/Box_intersection_d/Box_with_info_d.h>
@@ -126,7 +128,8 @@ CGAL::Bbox_3 bbox_of(std::initializer_list<Point3> pts, double grow) {
           b.xmax() + grow, b.ymax() + grow, b.zmax() + grow};
 }
 
-void check_conformity(const Plc& plc, const std::vector<std::vector<std::array<PointId, 3>>>& tri,
+void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, const Plc& plc,
+                      const std::vector<std::vector<std::array<PointId, 3>>>& tri,
                       const TetMesh& mesh, double tol, double max_error, ConformityVerdict& v) {
   const auto& P = mesh.points;
   // The mesh's faces and edges, each once.
@@ -211,6 +214,8 @@ void check_conformity(const Plc& plc, const std::vector<std::vector<std::array<P
     const Point3 &a = plc.points[s.a], &b = plc.points[s.b];
     if (segment_distance(P[e[0]], a, b) > tol || segment_distance(P[e[1]], a, b) > tol) return;
     seg_covered[seg_box.info()] += dist(P[e[0]], P[e[1]]);
+    seg_vertices[seg_box.info()].push_back(e[0]);
+    seg_vertices[seg_box.info()].push_back(e[1]);
   };
   CGAL::box_intersection_d(edge_boxes.begin(), edge_boxes.end(), seg_boxes.begin(), seg_boxes.end(),
                            on_segment);
@@ -231,9 +236,10 @@ void check_conformity(const Plc& plc, const std::vector<std::vector<std::array<P
 
 // ---- (c) quality ----------------------------------------------------------------------------
 
-void report_quality(const TetMesh& mesh, double mu, QualityReport& q) {
+void report_quality(const TetMesh& mesh, double mu, const CollarRegion& region, QualityReport& q) {
   const auto& P = mesh.points;
   q.mu = mu;
+  q.collar_known = true;
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
     const auto& c = mesh.tets[t];
     const Point3 p[4] = {P[c[0]], P[c[1]], P[c[2]], P[c[3]]};
@@ -245,7 +251,17 @@ void report_quality(const TetMesh& mesh, double mu, QualityReport& q) {
     while (bin + 1 < q.histogram.size() && ratio >= QualityReport::bin_lows[bin + 1])
       ++bin;
     ++q.histogram[bin];
-    if (ratio > mu) ++q.above_mu;
+    if (ratio > mu) {
+      ++q.above_mu;
+      const Point3 x = circumcentre(p[0], p[1], p[2], p[3]);
+      if (region.contains(x)) {
+        ++q.above_mu_in_collar;
+      } else if (q.first_outside_collar.empty()) {
+        q.first_outside_collar = fmt::format("tetrahedron {} ({} {} {} {}) at {}: radius-edge {:.6g}, "
+                                             "circumcentre {}",
+                                             t, c[0], c[1], c[2], c[3], str(p[0]), ratio, str(x));
+      }
+    }
     if (ratio > q.max_ratio || q.worst.empty()) {
       q.max_ratio = std::max(q.max_ratio, ratio);
       q.worst = fmt::format("tetrahedron {} ({} {} {} {}) at {}: radius-edge {:.6g}", t, c[0], c[1],
@@ -402,8 +418,29 @@ MeshVerdict check_mesh(const Plc& plc,
   KTree tree;
   verify_detail::fill(tree, mesh.points);
   check_delaunay(mesh, tree, v.delaunay);
-  check_conformity(plc, facet_triangles, mesh, tol, options.max_relative_error, v.conformity);
-  report_quality(mesh, options.mu, v.quality);
+  std::vector<std::vector<std::uint32_t>> seg_vertices(plc.segments.size());
+  check_conformity(seg_vertices, plc, facet_triangles, mesh, tol, options.max_relative_error,
+                   v.conformity);
+  // The collar region of this mesh: its vertices on each sharp segment, in order along it.
+  std::vector<std::vector<Point3>> seg_points(plc.segments.size());
+  for (std::uint32_t s = 0; s < plc.segments.size(); ++s) {
+    auto& ids = seg_vertices[s];
+    const Point3 &a = plc.points[plc.segments[s].a], &b = plc.points[plc.segments[s].b];
+    const Point3 ab = sub(b, a);
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    std::vector<std::pair<double, Point3>> along;
+    for (auto i : ids)
+      along.push_back({dot(sub(mesh.points[i], a), ab), mesh.points[i]});
+    std::sort(along.begin(), along.end(),
+              [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (const auto& [t, x] : along)
+      seg_points[s].push_back(x);
+    if (seg_points[s].size() < 2) seg_points[s] = {a, b};
+  }
+  v.quality.sharp = small_angles(plc, facet_triangles);
+  const CollarRegion region = CollarRegion::of(plc, v.quality.sharp, seg_points);
+  report_quality(mesh, options.mu, region, v.quality);
   report_grading(plc, facet_triangles, mesh, tree, options.lfs_brute_force_limit, v.grading);
   v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return v;

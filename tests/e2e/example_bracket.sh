@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end: the bundled example part, made by the project, inspects as a valid PLC whose volume
-# matches OpenCASCADE's.
+# matches OpenCASCADE's, meshes, and `verify` finds the mesh Delaunay and conforming with no
+# tetrahedron above mu = 2 (the bracket has no input angle below 90 degrees).
 set -u
 cm=$1; maker=$2; work=$3
 mkdir -p "$work"; cd "$work" || exit 1
@@ -14,4 +15,15 @@ print("bracket: %d facets, %d segments, volume %.6g vs OpenCASCADE %.6g (rel %.2
       % (d["counts"]["facets"], d["counts"]["segments"], v["enclosed"], v["reference"],
          v["relative_difference"], d["angles"]["theta_star_deg"]))
 sys.exit(0 if d["valid"] and v["relative_difference"] < 0.01 else 1)
+PY
+[ $? -eq 0 ] || exit 1
+"$cm" mesh bracket.step -o bracket.mesh --json > mesh.json 2> mesh.err || { echo "FAIL: mesh exit $?"; cat mesh.err; exit 1; }
+"$cm" verify --json bracket.step bracket.mesh > verify.json || { echo "FAIL: verify exit $?"; exit 1; }
+/usr/bin/python3 - <<'PY'
+import json, sys
+m = json.load(open("mesh.json")); v = json.load(open("verify.json"))
+print("bracket mesh: %d vertices, %d tetrahedra, %d above mu; verify: Delaunay %s, conforming %s, "
+      "%d above mu" % (m["counts"]["vertices"], m["counts"]["tetrahedra"], m["quality"]["above_mu"],
+                       v["delaunay"]["holds"], v["conformity"]["holds"], v["quality"]["above_mu"]))
+sys.exit(0 if v["holds"] and v["quality"]["above_mu"] == 0 else 1)
 PY

@@ -11,13 +11,15 @@
 //     plane, centroid inside it) cover its area, and the mesh edges lying on each input segment
 //     cover its length, to a relative error of at most `max_relative_error`.
 // (c) Quality: radius-edge ratio (circumradius over shortest edge) histogram, count and fraction
-//     above mu, dihedral angle range, the worst tetrahedron. Whether a poor tetrahedron lies in
-//     the collar region needs the collar, which this mesh does not carry: not reported yet.
+//     above mu, dihedral angle range, the worst tetrahedron; and how many tetrahedra above mu
+//     lie in the collar region (collar_region.hpp: its circumcentre near a sharp segment or
+//     point, at the scale of the mesh's own edges on that segment), with the first that does not.
 // (d) Grading: at each vertex the distance to its nearest mesh vertex over lfs (the local
 //     feature size of the PLC, by brute force over its points, segments and facets), when
 //     vertices times features stays under `lfs_brute_force_limit`.
 #pragma once
 
+#include "collarmesh/collar_region.hpp"
 #include "collarmesh/plc.hpp"
 #include "collarmesh/tet_mesh.hpp"
 
@@ -66,6 +68,10 @@ struct QualityReport {
   double max_ratio = 0;
   double min_dihedral_deg = 180, max_dihedral_deg = 0;
   std::string worst; ///< the tetrahedron of largest radius-edge ratio
+  bool collar_known = false;
+  std::size_t above_mu_in_collar = 0; ///< of above_mu, those whose circumcentre is in the region
+  std::string first_outside_collar;   ///< the first tetrahedron above mu outside it
+  SmallAngles sharp;                  ///< the sharp segments and points the region is built on
 };
 
 struct GradingReport {

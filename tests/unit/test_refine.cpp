@@ -1,0 +1,128 @@
+// Tests of the refine stage (engine/refine) and of the collar region it shares with verify:
+// groom, collar and refine small PLCs, and judge the result with check_mesh.
+#include "collarmesh/collar_region.hpp"
+#include "collarmesh/mesh_check.hpp"
+#include "collarmesh/refine.hpp"
+
+#include "plc_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace collarmesh;
+
+namespace {
+
+struct Refined {
+  test::Analyzed a;
+  std::vector<std::vector<std::array<PointId, 3>>> tri;
+  TetMesh mesh;
+  RefineStats stats;
+};
+
+void refine_soup(Refined& r, const SurfaceSoup& soup, const RefineOptions& o = {}) {
+  r.a = test::analyze(soup);
+  ASSERT_TRUE(r.a.issues().empty()) << r.a.issues()[0].message;
+  for (const auto& f : r.a.tri)
+    r.tri.push_back(f.triangles);
+  Parameters p;
+  CollaredPlc c = collar(groom(r.a.plc(), p), r.tri, p);
+  r.mesh = refine(c, r.tri, p, o, &r.stats);
+}
+
+double volume(const Point3& a, const Point3& b, const Point3& c, const Point3& d) {
+  using namespace geom;
+  return std::fabs(dot(sub(b, a), cross(sub(c, a), sub(d, a)))) / 6;
+}
+
+// A wedge: the unit square at z = 0 and a facet rising to z = h at x = 1.
+SurfaceSoup wedge(double h) {
+  return test::soup_of({{0, 0, 0}, {0, 1, 0}, {1, 0, 0}, {1, 1, 0}, {1, 0, h}, {1, 1, h}},
+                       {{0, 2, 3, 1}, {0, 4, 5, 1}, {0, 2, 4}, {1, 3, 5}, {2, 3, 5, 4}});
+}
+
+} // namespace
+
+TEST(SmallAngles, CubeHasNoneAWedgeHasItsEdgeAndItsEnds) {
+  Refined cube;
+  cube.a = test::analyze(test::cube_triangles());
+  for (const auto& f : cube.a.tri)
+    cube.tri.push_back(f.triangles);
+  const SmallAngles c = small_angles(cube.a.plc(), cube.tri);
+  EXPECT_EQ(c.sharp_segments, 0u);
+  EXPECT_EQ(c.sharp_points, 0u);
+
+  Refined w;
+  w.a = test::analyze(wedge(0.1));
+  ASSERT_TRUE(w.a.issues().empty());
+  for (const auto& f : w.a.tri)
+    w.tri.push_back(f.triangles);
+  const SmallAngles s = small_angles(w.a.plc(), w.tri);
+  // The 5.7-degree edge x = 0 and the segments meeting it at 5.7 degrees at its ends; at the top
+  // corners (1, 0, 0.1) and (1, 1, 0.1) the slanted segments meet the vertical ones at 84.3.
+  EXPECT_GE(s.sharp_segments, 3u);
+  EXPECT_EQ(s.sharp_points, 4u);
+}
+
+TEST(CollarRegion, BallsOfTheSharpSubsegmentsAndPoints) {
+  Plc plc;
+  plc.points = {{0, 0, 0}, {1, 0, 0}};
+  plc.segments = {{0, 1, -1}};
+  SmallAngles sharp;
+  sharp.segment = {1};
+  sharp.point = {1, 0};
+  const CollarRegion r =
+      CollarRegion::of(plc, sharp, {{{0, 0, 0}, {0.25, 0, 0}, {0.5, 0, 0}, {1, 0, 0}}});
+  EXPECT_EQ(r.balls(), 4u); // three subsegments, one sharp point
+  EXPECT_TRUE(r.contains({0.75, 0.49, 0}));  // within |pq| = 0.5 of (0.75, 0, 0)
+  EXPECT_FALSE(r.contains({0.75, 0.51, 0})); // not
+  EXPECT_TRUE(r.contains({0, 0, 0.49}));     // within 2 d(p) = 0.5 of point 0
+  EXPECT_FALSE(r.contains({2, 0, 0}));
+}
+
+TEST(Refine, CubeIsDelaunayConformingAndHasNoPoorTetrahedron) {
+  Refined r;
+  refine_soup(r, test::cube_triangles());
+  const MeshVerdict v = check_mesh(r.a.plc(), r.tri, r.mesh);
+  EXPECT_TRUE(v.holds()) << v.summary();
+  EXPECT_EQ(v.quality.above_mu, 0u);
+  EXPECT_EQ(r.stats.left_in_collar, 0u);
+  EXPECT_GT(r.mesh.tets.size(), 0u);
+}
+
+TEST(Refine, MaxVolumeBoundsEveryTetrahedron) {
+  Refined r;
+  RefineOptions o;
+  o.max_volume = 0.001;
+  refine_soup(r, test::cube_triangles(), o);
+  double vmax = 0;
+  for (const auto& t : r.mesh.tets)
+    vmax = std::max(vmax, volume(r.mesh.points[t[0]], r.mesh.points[t[1]], r.mesh.points[t[2]],
+                                 r.mesh.points[t[3]]));
+  EXPECT_LE(vmax, 0.001);
+  EXPECT_TRUE(check_mesh(r.a.plc(), r.tri, r.mesh).holds());
+}
+
+// The adaptive rule: a thin wedge terminates, stays Delaunay and conforming, and the
+// tetrahedra the rule left lie in the collar region by verify's own count.
+TEST(Refine, WedgeOfOneDegreeLeavesPoorTetrahedraInTheCollarRegion) {
+  Refined r;
+  refine_soup(r, wedge(std::tan(M_PI / 180)));
+  const MeshVerdict v = check_mesh(r.a.plc(), r.tri, r.mesh);
+  EXPECT_TRUE(v.holds()) << v.summary();
+  EXPECT_GT(r.stats.left_in_collar, 0u);
+  EXPECT_GE(v.quality.above_mu_in_collar, r.stats.left_in_collar);
+  // Those outside are the ones counted apart (stuck, or beyond the hull), not silently lost.
+  EXPECT_LE(v.quality.above_mu - v.quality.above_mu_in_collar,
+            r.stats.left_stuck + r.stats.left_unsplittable)
+      << v.quality.first_outside_collar;
+}
+
+TEST(Refine, VertexGuardStopsCleanly) {
+  Refined r;
+  RefineOptions o;
+  o.max_volume = 1e-6;
+  o.max_points = 2000;
+  EXPECT_THROW(refine_soup(r, test::cube_triangles(), o), RefineLimitReached);
+}
