@@ -32,6 +32,7 @@ json stats_json(const RefineStats& s) {
           {"left_in_collar", s.left_in_collar},
           {"left_unsplittable", s.left_unsplittable},
           {"left_stuck", s.left_stuck},
+          {"flat_split", s.flat_split},
           {"arcs_replaced", s.arcs_replaced},
           {"arcs_dropped", s.arcs_dropped},
           {"sharp_segments", s.sharp.sharp_segments},

@@ -119,6 +119,12 @@ public:
       drain();
       again = dt_.size() != before;
     }
+    // Flat tetrahedra on a facet with the domain on both sides (an internal facet) would leave a
+    // crack between two triangulations of the facet when dropped: split them in the plane.
+    for (int round = 0; round < 16 && split_flat_on_internal_facets() > 0; ++round) {
+      conform();
+      drain();
+    }
     st_.left_in_collar = left_.size();
     for (const auto& cv : stuck_) {
       const auto tag = dt_.cell_tag(cv);
@@ -492,6 +498,62 @@ private:
     tet_q_.push({std::isfinite(r) ? r : 1e300, cv});
   }
 
+  // Splits the flat tetrahedra on a facet that have domain cells on both sides of it, at the
+  // circumcentre of their largest face (rules of split_subfacet). Answers how many it split.
+  std::size_t split_flat_on_internal_facets() {
+    std::vector<CellVertices> flat;
+    dt_.for_each_cell([&](const CellVertices& cv, std::uint32_t&) {
+      if (member_.on_one_facet(dt_, cv)) flat.push_back(cv);
+    });
+    std::size_t split = 0;
+    for (const auto& cv : flat) {
+      if (!dt_.cell_tag(cv)) continue; // gone with an earlier split
+      std::int32_t facet = -1;
+      for (std::uint32_t f : member_.facets_of(dt_.info(cv[0]))) {
+        bool all = true;
+        for (int k = 1; k < 4 && all; ++k) {
+          const auto& fk = member_.facets_of(dt_.info(cv[k]));
+          all = std::binary_search(fk.begin(), fk.end(), f);
+        }
+        if (all) facet = std::int32_t(f);
+      }
+      if (facet < 0) continue;
+      const Point3 n = unit(plc_.facets[facet].normal);
+      const Point3& o = dt_.point(cv[0]);
+      bool above = false, below = false;
+      for (int k = 0; k < 4; ++k) {
+        const VertexId a = cv[(k + 1) % 4], b = cv[(k + 2) % 4], c = cv[(k + 3) % 4];
+        for (const auto& nc : dt_.incident_cells(a)) {
+          if (std::find(nc.begin(), nc.end(), b) == nc.end() ||
+              std::find(nc.begin(), nc.end(), c) == nc.end() ||
+              std::find(nc.begin(), nc.end(), cv[k]) != nc.end())
+            continue;
+          const auto t = dt_.cell_tag(nc);
+          if (!t || *t == 0) continue;
+          for (VertexId w : nc)
+            if (w != a && w != b && w != c) {
+              const double side = dot(n, sub(dt_.point(w), o));
+              (side > 0 ? above : below) = true;
+            }
+        }
+      }
+      if (!(above && below)) continue;
+      Face best{};
+      double area = -1;
+      for (int k = 0; k < 4; ++k) {
+        const Face f = sorted(cv[(k + 1) % 4], cv[(k + 2) % 4], cv[(k + 3) % 4]);
+        const double a2 = norm(cross(sub(dt_.point(f[1]), dt_.point(f[0])),
+                                     sub(dt_.point(f[2]), dt_.point(f[0]))));
+        if (a2 > area) area = a2, best = f;
+      }
+      const std::size_t before = dt_.size();
+      split_subfacet(std::uint32_t(facet), best);
+      if (dt_.size() != before) ++split;
+    }
+    st_.flat_split += split;
+    return split;
+  }
+
   // Works through the poor tetrahedra, restoring conformity after each.
   void drain() {
     while (!tet_q_.empty()) {
@@ -666,14 +728,17 @@ private:
     const Point3 g = centroid(face);
     if (!member_.inside_facet(f, g)) return false;
     if (dt_.is_face(face[0], face[1], face[2])) return false;
-    for (VertexId corner : face)
-      for (const auto& cv : dt_.incident_cells(corner))
-        for (int k = 0; k < 4; ++k) {
-          const Face t = sorted(cv[(k + 1) % 4], cv[(k + 2) % 4], cv[(k + 3) % 4]);
-          if (std::find(t.begin(), t.end(), corner) == t.end()) continue;
-          if (member_.facet_of_face(dt_, t[0], t[1], t[2]) != std::int32_t(f)) continue;
-          if (inside_triangle(g, dt_.point(t[0]), dt_.point(t[1]), dt_.point(t[2]))) return false;
-        }
+    // Four cocircular corners: t and its neighbour across an edge (b, c) form a quadrilateral
+    // the tetrahedralization may split by the other diagonal (a, d); then both its faces are
+    // there and cover t.
+    for (int k = 0; k < 3; ++k) {
+      const int i = fh->index(h[k]);
+      const auto nb = fh->neighbor(i);
+      if (fp.dt.is_infinite(nb)) continue;
+      const VertexId a = face[k], d = nb->vertex(nb->index(fh))->info();
+      const VertexId b = face[(k + 1) % 3], c = face[(k + 2) % 3];
+      if (dt_.is_face(a, b, d) && dt_.is_face(a, c, d)) return false;
+    }
     return true;
   }
 

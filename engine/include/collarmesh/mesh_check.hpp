@@ -34,8 +34,10 @@ namespace collarmesh {
 struct MeshCheckOptions {
   double mu = 2; ///< the radius-edge bound the quality report counts against
   /// Distance, times the PLC's bounding box diagonal, within which a mesh vertex lies on a
-  /// facet's plane or a segment.
-  double on_tolerance = 1e-10;
+  /// facet's plane or a segment. Small: a sliver hugging a facet has faces a few 1e-10 of the
+  /// diagonal off its plane (step.off), which a looser tolerance would count as covering it
+  /// twice; points constructed on a facet are within a few roundings of it.
+  double on_tolerance = 1e-12;
   double max_relative_error = 1e-9;   ///< of covered area or length, per facet and segment
   double lfs_brute_force_limit = 2e8; ///< vertices x features above which (d) is skipped
 };
