@@ -13,6 +13,12 @@ namespace collarmesh {
 using namespace geom;
 using namespace verify_detail;
 
+// The balls' radius over |p q| (and over 2 d(p)). Measured on the corpus wedges, slits and spikes
+// (collarmesh mesh, by hand, 2026-12-14): 1 leaves 14-24% of the tetrahedra above mu = 2, 0.75
+// about half as many and still finishes in seconds, 0.5 fewer again but wedge-5 did not finish
+// in a minute.
+constexpr double kScale = 0.75;
+
 SmallAngles small_angles(const Plc& plc,
                          const std::vector<std::vector<std::array<PointId, 3>>>& tri,
                          double below_deg) {
@@ -125,10 +131,10 @@ CollarRegion CollarRegion::of(const Plc& plc, const SmallAngles& sharp,
       if (d[p] == 0 || len < d[p]) d[p] = len;
     if (!sharp.segment[s]) continue;
     for (std::size_t i = 0; i + 1 < x.size(); ++i)
-      r.add_ball(mid(x[i], x[i + 1]), dist(x[i], x[i + 1]));
+      r.add_ball(mid(x[i], x[i + 1]), kScale * dist(x[i], x[i + 1]));
   }
   for (PointId p = 0; p < plc.points.size(); ++p)
-    if (sharp.point[p] && d[p] > 0) r.add_ball(plc.points[p], 2 * d[p]);
+    if (sharp.point[p] && d[p] > 0) r.add_ball(plc.points[p], 2 * kScale * d[p]);
   return r;
 }
 

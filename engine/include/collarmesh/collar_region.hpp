@@ -12,9 +12,10 @@
 //   sharp when two of its segments meet below 90 degrees. 90 degrees is the angle above which
 //   Shewchuk's refinement needs no protection (his bound for radius-edge 2).
 // - The collar region is the union of the balls centred at the midpoint of each subsegment
-//   (p, q) of a sharp segment, radius |p q| (twice the diametral ball, so that it holds the
-//   subsegment's caps, joins and their lenses), and of the balls centred at each sharp input
-//   point p, radius 2 d(p), d(p) the length of the shortest subsegment at p.
+//   (p, q) of a sharp segment, radius 0.75 |p q| (one and a half times the diametral ball: it
+//   holds the subsegment's caps and most of their lenses), and of the balls centred at each sharp
+//   input point p, radius 1.5 d(p), d(p) the length of the shortest subsegment at p. The factor
+//   is measured (collar_region.cpp says how).
 // A tetrahedron lies in the collar region when its circumcentre does.
 #pragma once
 
