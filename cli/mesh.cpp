@@ -119,8 +119,7 @@ int mesh_command(MeshOptions options, bool as_json) {
     if (r > options.groom.params.mu) ++above;
     if (r > options.groom.params.mu) {
       const auto& p = mesh.points;
-      const Point3 x =
-          circumcentre(p[t[0]], p[t[1]], p[t[2]], p[t[3]]);
+      const Point3 x = circumcentre(p[t[0]], p[t[1]], p[t[2]], p[t[3]]);
       if (region.contains(x)) ++above_in_collar;
     }
   }

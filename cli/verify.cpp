@@ -106,8 +106,8 @@ void print_text(const VerifyResult& r, std::FILE* out) {
              "{:.6g}; dihedral angles {:.3g} to {:.3g} deg; {} of those above mu in the collar "
              "region ({} sharp segments, {} sharp points)\n",
              q.above_mu, v.delaunay.tets, 100 * q.fraction_above_mu, q.max_ratio,
-             q.min_dihedral_deg, q.max_dihedral_deg, q.above_mu_in_collar,
-             q.sharp.sharp_segments, q.sharp.sharp_points);
+             q.min_dihedral_deg, q.max_dihedral_deg, q.above_mu_in_collar, q.sharp.sharp_segments,
+             q.sharp.sharp_points);
   if (!q.first_outside_collar.empty())
     fmt::print(out, "      first above mu outside the collar region: {}\n", q.first_outside_collar);
   fmt::print(out, "      radius-edge");

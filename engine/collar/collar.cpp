@@ -257,8 +257,7 @@ Point3 off_diametral_ball(const Point3& x, const Point3& p, const Point3& q) {
   const Point3 m = mid(p, q), v = sub(x, m);
   Point3 y = x;
   for (double e = 0x1p-52; e < 1e-6; e *= 2) {
-    if (CGAL::side_of_bounded_sphere(kp, kq, K::Point_3(y.x, y.y, y.z)) ==
-        CGAL::ON_UNBOUNDED_SIDE)
+    if (CGAL::side_of_bounded_sphere(kp, kq, K::Point_3(y.x, y.y, y.z)) == CGAL::ON_UNBOUNDED_SIDE)
       return y;
     y = add(m, mul(1 + e, v));
   }

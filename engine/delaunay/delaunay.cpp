@@ -472,7 +472,7 @@ std::vector<CellVertices> Delaunay::conflict_cell_list(const Point3& p, VertexId
 }
 
 std::vector<CellVertices> Delaunay::cells_along(const Point3& a, const Point3& b, VertexId hint,
-                                               std::size_t max_cells, bool* left_hull) const {
+                                                std::size_t max_cells, bool* left_hull) const {
   check_point(a);
   check_point(b);
   Impl& I = *impl_;

@@ -31,8 +31,8 @@ struct FaceRef {
 
 FacetMembership::FacetMembership(const Plc& plc,
                                  const std::vector<std::vector<std::array<PointId, 3>>>& tri)
-    : plc_(plc), tri_(tri), point_facets_(plc.points.size()),
-      segment_facets_(plc.segments.size()), single_(plc.facets.size()) {
+    : plc_(plc), tri_(tri), point_facets_(plc.points.size()), segment_facets_(plc.segments.size()),
+      single_(plc.facets.size()) {
   if (tri.size() != plc.facets.size())
     throw std::invalid_argument("FacetMembership: one triangulation per facet is needed");
   std::map<std::pair<PointId, PointId>, std::uint32_t> segment_of;

@@ -35,7 +35,6 @@ using Vb2 = CGAL::Triangulation_vertex_base_with_info_2<VertexId, K>;
 using Tds2 = CGAL::Triangulation_data_structure_2<Vb2, CGAL::Triangulation_face_base_2<K>>;
 using Dt2 = CGAL::Delaunay_triangulation_2<K, Tds2>;
 
-
 // The arcs' protection is their pi/2-arc-lens: Claim 4.11 puts the equatorial ball of every
 // collar triangle inside the arc's sphere and this lens.
 constexpr double kArcLens = M_PI / 2;
@@ -157,9 +156,9 @@ private:
   std::vector<std::vector<std::uint32_t>> point_segments_; // input point -> its segments
   std::vector<FacetPlane> planes_;
   std::vector<char> arc_alive_;
-  std::vector<std::vector<std::uint32_t>> arcs_at_;      // vertex -> arcs ending there
-  std::vector<std::array<VertexId, 2>> arc_owner_;       // cap: (x_i, x_i+1); join, gate: x_i
-  std::vector<std::vector<std::uint32_t>> owned_;        // vertex -> arcs it owns
+  std::vector<std::vector<std::uint32_t>> arcs_at_; // vertex -> arcs ending there
+  std::vector<std::array<VertexId, 2>> arc_owner_;  // cap: (x_i, x_i+1); join, gate: x_i
+  std::vector<std::vector<std::uint32_t>> owned_;   // vertex -> arcs it owns
   // The collar points an arc ran between before the refinement split it into pieces (its own
   // ends for an unsplit arc): the pieces of one arc share it.
   std::vector<std::array<std::uint32_t, 2>> arc_span_;
@@ -321,7 +320,8 @@ private:
     segments_of(f[1], b);
     segments_of(f[2], c);
     for (std::uint32_t s : a)
-      if (std::find(b.begin(), b.end(), s) != b.end() && std::find(c.begin(), c.end(), s) != c.end())
+      if (std::find(b.begin(), b.end(), s) != b.end() &&
+          std::find(c.begin(), c.end(), s) != c.end())
         return true;
     return false;
   }
@@ -353,11 +353,10 @@ private:
       throw RefineLimitReached(
           "refine: the vertex guard stopped the refinement at " + std::to_string(dt_.size()) +
               " vertices (--max-points), working near (" + std::to_string(last_where_.x) + ", " +
-              std::to_string(last_where_.y) + ", " + std::to_string(last_where_.z) +
-              ") in the " + phase_ + " phase; so far " + std::to_string(st_.subsegment_splits) +
-              " subsegment, " + std::to_string(st_.arc_splits) + " arc and " +
-              std::to_string(st_.subfacet_splits) + " subfacet splits (" +
-              std::to_string(st_.subfacet_fallbacks) + " at a centroid), " +
+              std::to_string(last_where_.y) + ", " + std::to_string(last_where_.z) + ") in the " +
+              phase_ + " phase; so far " + std::to_string(st_.subsegment_splits) + " subsegment, " +
+              std::to_string(st_.arc_splits) + " arc and " + std::to_string(st_.subfacet_splits) +
+              " subfacet splits (" + std::to_string(st_.subfacet_fallbacks) + " at a centroid), " +
               std::to_string(st_.circumcentres) + " circumcentres",
           dt_.size(), last_where_);
     }
@@ -412,8 +411,8 @@ private:
       do {
         if (!fp.dt.is_infinite(fc) && in(fc->vertex(0)->info()) && in(fc->vertex(1)->info()) &&
             in(fc->vertex(2)->info()))
-          queue_face(f, sorted(fc->vertex(0)->info(), fc->vertex(1)->info(),
-                               fc->vertex(2)->info()));
+          queue_face(f,
+                     sorted(fc->vertex(0)->info(), fc->vertex(1)->info(), fc->vertex(2)->info()));
       } while (++fc != done);
     }
   }
@@ -493,8 +492,8 @@ private:
 
   void consider(const CellVertices& cv, std::uint32_t tag) {
     if (!poor(cv, tag)) return;
-    const double r = radius_edge_ratio(dt_.point(cv[0]), dt_.point(cv[1]), dt_.point(cv[2]),
-                                       dt_.point(cv[3]));
+    const double r =
+        radius_edge_ratio(dt_.point(cv[0]), dt_.point(cv[1]), dt_.point(cv[2]), dt_.point(cv[3]));
     tet_q_.push({std::isfinite(r) ? r : 1e300, cv});
   }
 
@@ -542,8 +541,8 @@ private:
       double area = -1;
       for (int k = 0; k < 4; ++k) {
         const Face f = sorted(cv[(k + 1) % 4], cv[(k + 2) % 4], cv[(k + 3) % 4]);
-        const double a2 = norm(cross(sub(dt_.point(f[1]), dt_.point(f[0])),
-                                     sub(dt_.point(f[2]), dt_.point(f[0]))));
+        const double a2 = norm(
+            cross(sub(dt_.point(f[1]), dt_.point(f[0])), sub(dt_.point(f[2]), dt_.point(f[0]))));
         if (a2 > area) area = a2, best = f;
       }
       const std::size_t before = dt_.size();
@@ -579,9 +578,7 @@ private:
     // encroaches, or lies beyond, a protected element) leaves its tetrahedron; one that would
     // not is inserted like any other.
     const bool in_region = region_.contains(x);
-    auto leave = [&]() {
-      left_.push_back(cv);
-    };
+    auto leave = [&]() { left_.push_back(cv); };
     // Walk from the tetrahedron to its circumcentre: the first face on a facet crossed is the
     // subfacet the circumcentre lies beyond (Shewchuk's and TetGen's rule: split it instead).
     {
@@ -879,8 +876,7 @@ private:
     for (std::uint32_t a : owned_[u]) {
       if (!arc_alive_[a] || c_.arcs[a].kind != kind) continue;
       const auto& o = arc_owner_[a];
-      if (kind == ArcKind::cap ? ((o[0] == u && o[1] == w) || (o[0] == w && o[1] == u))
-                               : o[0] == u)
+      if (kind == ArcKind::cap ? ((o[0] == u && o[1] == w) || (o[0] == w && o[1] == u)) : o[0] == u)
         out.push_back(a);
     }
     return out;
@@ -892,7 +888,8 @@ private:
   // locally: a neighbouring non-end subsegment more than beta times longer than a half is split
   // too (Theorem 4.2 iii).
   void split_subsegment(std::uint32_t s, std::size_t i) {
-    std::vector<std::pair<std::uint32_t, VertexId>> work; // (segment, vertex at start of subsegment)
+    std::vector<std::pair<std::uint32_t, VertexId>>
+        work; // (segment, vertex at start of subsegment)
     work.push_back({s, g_.segments[s].vertices[i]});
     bool first = true;
     while (!work.empty()) {

@@ -126,8 +126,8 @@ CollarRegion CollarRegion::of(const Plc& plc, const SmallAngles& sharp,
     const auto& x = segment_points[s];
     if (x.size() < 2) continue;
     const Segment& sg = plc.segments[s];
-    for (auto [p, len] : {std::pair{sg.a, dist(x[0], x[1])},
-                          std::pair{sg.b, dist(x[x.size() - 2], x.back())}})
+    for (auto [p, len] :
+         {std::pair{sg.a, dist(x[0], x[1])}, std::pair{sg.b, dist(x[x.size() - 2], x.back())}})
       if (d[p] == 0 || len < d[p]) d[p] = len;
     if (!sharp.segment[s]) continue;
     for (std::size_t i = 0; i + 1 < x.size(); ++i)

@@ -257,9 +257,10 @@ void report_quality(const TetMesh& mesh, double mu, const CollarRegion& region, 
       if (region.contains(x)) {
         ++q.above_mu_in_collar;
       } else if (q.first_outside_collar.empty()) {
-        q.first_outside_collar = fmt::format("tetrahedron {} ({} {} {} {}) at {}: radius-edge {:.6g}, "
-                                             "circumcentre {}",
-                                             t, c[0], c[1], c[2], c[3], str(p[0]), ratio, str(x));
+        q.first_outside_collar =
+            fmt::format("tetrahedron {} ({} {} {} {}) at {}: radius-edge {:.6g}, "
+                        "circumcentre {}",
+                        t, c[0], c[1], c[2], c[3], str(p[0]), ratio, str(x));
       }
     }
     if (ratio > q.max_ratio || q.worst.empty()) {

@@ -74,7 +74,7 @@ TEST(CollarRegion, BallsOfTheSharpSubsegmentsAndPoints) {
   sharp.point = {1, 0};
   const CollarRegion r =
       CollarRegion::of(plc, sharp, {{{0, 0, 0}, {0.25, 0, 0}, {0.5, 0, 0}, {1, 0, 0}}});
-  EXPECT_EQ(r.balls(), 4u); // three subsegments, one sharp point
+  EXPECT_EQ(r.balls(), 4u);                  // three subsegments, one sharp point
   EXPECT_TRUE(r.contains({0.75, 0.37, 0}));  // within 0.75 |pq| = 0.375 of (0.75, 0, 0)
   EXPECT_FALSE(r.contains({0.75, 0.38, 0})); // not
   EXPECT_TRUE(r.contains({0, 0, 0.37}));     // within 1.5 d(p) = 0.375 of point 0

@@ -31,9 +31,9 @@
 namespace collarmesh {
 
 struct RefineProgress {
-  const char* phase = "";  ///< "conform" or "quality"
+  const char* phase = ""; ///< "conform" or "quality"
   std::size_t vertices = 0;
-  std::size_t queued = 0;  ///< elements waiting in the queues
+  std::size_t queued = 0; ///< elements waiting in the queues
   double seconds = 0;
 };
 
@@ -53,18 +53,19 @@ struct RefineStats {
   std::size_t subsegment_splits = 0; ///< missing or encroached subsegments split
   std::size_t regroom_splits = 0;    ///< subsegments split to restore balance (Theorem 4.2 iii)
   std::size_t arc_splits = 0;
-  std::size_t subfacet_splits = 0;   ///< circumcentres of subfacets inserted
-  std::size_t subfacet_fallbacks = 0; ///< subfacets whose circumcentre left the facet, split at centroid
-  std::size_t circumcentres = 0;     ///< tetrahedron circumcentres inserted
-  std::size_t rejected = 0;          ///< tetrahedron circumcentres rejected (an element split instead)
+  std::size_t subfacet_splits = 0; ///< circumcentres of subfacets inserted
+  std::size_t subfacet_fallbacks =
+      0;                         ///< subfacets whose circumcentre left the facet, split at centroid
+  std::size_t circumcentres = 0; ///< tetrahedron circumcentres inserted
+  std::size_t rejected = 0;      ///< tetrahedron circumcentres rejected (an element split instead)
   std::size_t left_in_collar = 0;    ///< poor tetrahedra left by the adaptive rule, at the end
   std::size_t left_unsplittable = 0; ///< poor tetrahedra whose circumcentre is outside the hull
   /// Poor tetrahedra left after their circumcentre was rejected kMaxRejections times (the
   /// splits made for them did not remove them); outside the collar region, so reported.
   std::size_t left_stuck = 0;
-  std::size_t flat_split = 0;        ///< flat tetrahedra on internal facets split in the plane
-  std::size_t arcs_replaced = 0;     ///< arcs of split subsegments rebuilt on the halves
-  std::size_t arcs_dropped = 0;      ///< arcs of split end subsegments and gates, not rebuilt
+  std::size_t flat_split = 0;    ///< flat tetrahedra on internal facets split in the plane
+  std::size_t arcs_replaced = 0; ///< arcs of split subsegments rebuilt on the halves
+  std::size_t arcs_dropped = 0;  ///< arcs of split end subsegments and gates, not rebuilt
   std::size_t vertices = 0, tets = 0;
   double conform_seconds = 0, quality_seconds = 0;
   SmallAngles sharp;
