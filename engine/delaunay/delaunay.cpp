@@ -187,6 +187,14 @@ struct Delaunay::Impl {
     return {dt.insert(p, lt, c, li, lj), true};
   }
 
+  // The cell holding q, located from `hint`; a null handle when q is a vertex.
+  CellHandle locate_off_vertices(const K::Point_3& q, VertexId hint) const {
+    Dt::Locate_type lt;
+    int li = 0, lj = 0;
+    const CellHandle c = dt.locate(q, lt, li, lj, start(hint));
+    return lt == Dt::VERTEX ? CellHandle() : c;
+  }
+
   // The cells incident to h (all of them, infinite included); dimension 3 only.
   std::vector<CellHandle> star(VertexHandle h) const {
     std::vector<CellHandle> cells;
@@ -398,10 +406,8 @@ ConflictZone Delaunay::conflict_zone(const Point3& p, VertexId hint) const {
   if (I.handles.empty()) return zone;
   const std::uint64_t before = I.predicates;
   const K::Point_3 q = to_cgal(p);
-  Dt::Locate_type lt;
-  int li = 0, lj = 0;
-  const CellHandle c = I.dt.locate(q, lt, li, lj, I.start(hint));
-  if (lt == Dt::VERTEX) {
+  const CellHandle c = I.locate_off_vertices(q, hint);
+  if (c == CellHandle()) {
     I.visits += I.predicates - before;
     return zone;
   }
@@ -451,10 +457,8 @@ std::vector<CellVertices> Delaunay::conflict_cell_list(const Point3& p, VertexId
   if (I.dt.dimension() < 3) return out;
   const std::uint64_t before = I.predicates;
   const K::Point_3 q = to_cgal(p);
-  Dt::Locate_type lt;
-  int li = 0, lj = 0;
-  const CellHandle c = I.dt.locate(q, lt, li, lj, I.start(hint));
-  if (lt == Dt::VERTEX) {
+  const CellHandle c = I.locate_off_vertices(q, hint);
+  if (c == CellHandle()) {
     I.visits += I.predicates - before;
     return out;
   }
