@@ -16,6 +16,7 @@
 #include <cmath>
 #include <deque>
 #include <map>
+#include <optional>
 #include <queue>
 #include <set>
 #include <unordered_map>
@@ -739,58 +740,47 @@ private:
     return true;
   }
 
-  // Whether x encroaches a subsegment, or an arc, at the vertices of `zone`.
-  bool encroached_subsegment(const Point3& x, const std::vector<VertexId>& zone) const {
+  // A subsegment x encroaches among those at the vertices of `zone`, as (segment, index).
+  std::optional<std::pair<std::uint32_t, std::size_t>>
+  encroached_subsegment(const Point3& x, const std::vector<VertexId>& zone) const {
     std::vector<std::pair<std::uint32_t, std::size_t>> at;
     for (VertexId u : zone) {
       subsegments_at(u, at);
       for (const auto& [s, i] : at)
         if (encroaches_subsegment(x, g_.segments[s].points[i], g_.segments[s].points[i + 1]))
-          return true;
+          return std::pair{s, i};
     }
-    return false;
+    return std::nullopt;
   }
-  bool encroached_arc(const Point3& x, const std::vector<VertexId>& zone) const {
+  // An arc x encroaches (its pi/2-arc-lens) among those ending at the vertices of `zone`; arcs
+  // below 2 kMinArcSweep are not split further and protect nothing.
+  std::optional<std::uint32_t> encroached_arc(const Point3& x,
+                                              const std::vector<VertexId>& zone) const {
     for (VertexId u : zone) {
       if (u >= arcs_at_.size()) continue;
       for (std::uint32_t a : arcs_at_[u])
         if (arc_alive_[a] && c_.arcs[a].sweep >= 2 * kMinArcSweep &&
             encroaches_arc(x, c_.arcs[a], kArcLens))
-          return true;
+          return a;
     }
-    return false;
+    return std::nullopt;
   }
 
   // Splits a subsegment that x encroaches, if any, among those at the vertices of `zone`.
   bool split_encroached_subsegment(const Point3& x, const std::vector<VertexId>& zone) {
-    std::vector<std::pair<std::uint32_t, std::size_t>> at;
-    for (VertexId u : zone) {
-      subsegments_at(u, at);
-      for (const auto& [s, i] : at) {
-        const auto& gs = g_.segments[s];
-        if (encroaches_subsegment(x, gs.points[i], gs.points[i + 1])) {
-          ++st_.subsegment_splits;
-          split_subsegment(s, i);
-          return true;
-        }
-      }
-    }
-    return false;
+    const auto e = encroached_subsegment(x, zone);
+    if (!e) return false;
+    ++st_.subsegment_splits;
+    split_subsegment(e->first, e->second);
+    return true;
   }
 
   // Splits an arc that x encroaches, if any, among those ending at the vertices of `zone`.
   bool split_encroached_arc(const Point3& x, const std::vector<VertexId>& zone) {
-    for (VertexId u : zone) {
-      if (u >= arcs_at_.size()) continue;
-      const auto arcs = arcs_at_[u]; // split_arc changes the list
-      for (std::uint32_t a : arcs)
-        if (arc_alive_[a] && c_.arcs[a].sweep >= 2 * kMinArcSweep &&
-            encroaches_arc(x, c_.arcs[a], kArcLens)) {
-          split_arc(a);
-          return true;
-        }
-    }
-    return false;
+    const auto a = encroached_arc(x, zone);
+    if (!a) return false;
+    split_arc(*a);
+    return true;
   }
 
   void split_subfacet(std::uint32_t f, const Face& face) {
