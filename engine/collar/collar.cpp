@@ -51,10 +51,7 @@ public:
   void run() {
     if (tri_.size() != plc_.facets.size())
       throw std::invalid_argument("collar: one triangulation per facet is needed");
-    std::map<std::pair<PointId, PointId>, std::uint32_t> segment_of;
-    for (std::uint32_t s = 0; s < plc_.segments.size(); ++s)
-      segment_of[{std::min(plc_.segments[s].a, plc_.segments[s].b),
-                  std::max(plc_.segments[s].a, plc_.segments[s].b)}] = s;
+    const auto segment_of = segment_index(plc_);
     for (std::uint32_t f = 0; f < plc_.facets.size(); ++f) {
       gate_ends_.clear();
       for (const auto& t : tri_[f])

@@ -35,10 +35,7 @@ FacetMembership::FacetMembership(const Plc& plc,
       single_(plc.facets.size()) {
   if (tri.size() != plc.facets.size())
     throw std::invalid_argument("FacetMembership: one triangulation per facet is needed");
-  std::map<std::pair<PointId, PointId>, std::uint32_t> segment_of;
-  for (std::uint32_t s = 0; s < plc.segments.size(); ++s)
-    segment_of[{std::min(plc.segments[s].a, plc.segments[s].b),
-                std::max(plc.segments[s].a, plc.segments[s].b)}] = s;
+  const auto segment_of = segment_index(plc);
   for (std::uint32_t f = 0; f < plc.facets.size(); ++f) {
     single_[f] = {f};
     for (const auto& poly : plc.facets[f].polygons)

@@ -27,10 +27,7 @@ SmallAngles small_angles(const Plc& plc,
   out.segment.assign(plc.segments.size(), 0);
   out.point.assign(plc.points.size(), 0);
   const double cos_below = std::cos(below_deg * M_PI / 180);
-  std::map<std::pair<PointId, PointId>, std::uint32_t> segment_of;
-  for (std::uint32_t s = 0; s < plc.segments.size(); ++s)
-    segment_of[{std::min(plc.segments[s].a, plc.segments[s].b),
-                std::max(plc.segments[s].a, plc.segments[s].b)}] = s;
+  const auto segment_of = segment_index(plc);
 
   // Dihedral angles: the half-plane directions of the facet triangles on each segment.
   std::vector<std::vector<std::pair<std::uint32_t, Point3>>> sides(plc.segments.size());

@@ -8,7 +8,10 @@
 #include "collarmesh/geometry.hpp"
 #include "collarmesh/surface_soup.hpp"
 
+#include <algorithm>
 #include <cstdint>
+#include <map>
+#include <utility>
 #include <vector>
 
 namespace collarmesh {
@@ -44,5 +47,13 @@ struct Plc {
   std::vector<Source> sources;
   bool expects_volume = true;
 };
+
+/// The segment with endpoints {a, b}, keyed by (min, max) of its endpoints.
+inline std::map<std::pair<PointId, PointId>, std::uint32_t> segment_index(const Plc& plc) {
+  std::map<std::pair<PointId, PointId>, std::uint32_t> of;
+  for (std::uint32_t s = 0; s < plc.segments.size(); ++s)
+    of[std::minmax(plc.segments[s].a, plc.segments[s].b)] = s;
+  return of;
+}
 
 } // namespace collarmesh
