@@ -346,14 +346,9 @@ bool Delaunay::is_edge(VertexId a, VertexId b) const {
 }
 
 std::vector<CellVertices> Delaunay::incident_cells(VertexId v) const {
-  Impl& I = *impl_;
-  const VertexHandle h = I.handle(v);
   std::vector<CellVertices> out;
-  if (I.dt.dimension() < 3) return out;
-  const auto cells = I.star(h);
-  I.visits += cells.size();
-  for (const CellHandle& c : cells)
-    if (!I.dt.is_infinite(c)) out.push_back(I.vertices_of(c));
+  for (const StarCell& s : star(v))
+    out.push_back(s.cell);
   return out;
 }
 
