@@ -371,10 +371,7 @@ private:
           info.kind != VertexKind::on_segment) {
         dt_.set_info(ins.id, info);
         add_to_planes(ins.id);
-        std::vector<VertexId> around = dt_.neighbours(ins.id);
-        around.push_back(ins.id);
-        std::sort(around.begin(), around.end());
-        queue_around(ins.id, around);
+        queue_around(ins.id, nullptr);
         return ins.id;
       }
       return delaunay::none;
@@ -383,21 +380,26 @@ private:
     grow_vertex_maps();
     add_to_planes(v);
     // A subfacet or subsegment the insertion removed had all its corners on the cavity's
-    // boundary; new subfacets of v's facets have v as a corner.
+    // boundary; new subfacets and subsegments have v as a corner (all of them: v's neighbours
+    // in a facet's plane triangulation need not be in the cavity when the facet is not yet
+    // conforming there).
     std::vector<VertexId> around = zone;
     around.push_back(v);
     std::sort(around.begin(), around.end());
-    queue_around(v, around);
+    queue_around(v, nullptr);
     for (VertexId u : zone)
-      queue_around(u, around);
+      queue_around(u, &around);
     if (quality_) tag_star(v);
     progress();
     return v;
   }
 
-  // Queues the subsegments and subfacets at u whose corners are all in `among` (sorted).
-  void queue_around(VertexId u, const std::vector<VertexId>& among) {
-    auto in = [&](VertexId w) { return std::binary_search(among.begin(), among.end(), w); };
+  // Queues the subsegments and subfacets at u whose corners are all in `among` (sorted), or all
+  // of them when `among` is null.
+  void queue_around(VertexId u, const std::vector<VertexId>* among) {
+    auto in = [&](VertexId w) {
+      return !among || std::binary_search(among->begin(), among->end(), w);
+    };
     std::vector<std::pair<std::uint32_t, std::size_t>> at;
     subsegments_at(u, at);
     for (const auto& [s, i] : at)
@@ -687,8 +689,7 @@ private:
         std::size_t i = 0;
         if (!subsegment_of(u, w, s, i)) continue;
         if (subsegment_missing(s, u, w)) {
-          ++st_.subsegment_splits;
-          split_subsegment(s, i);
+          if (split_subsegment(s, i)) ++st_.subsegment_splits;
         }
         continue;
       }
@@ -770,8 +771,8 @@ private:
   bool split_encroached_subsegment(const Point3& x, const std::vector<VertexId>& zone) {
     const auto e = encroached_subsegment(x, zone);
     if (!e) return false;
+    if (!split_subsegment(e->first, e->second)) return false;
     ++st_.subsegment_splits;
-    split_subsegment(e->first, e->second);
     return true;
   }
 
@@ -788,7 +789,11 @@ private:
     Point3 x = collarmesh::circumcentre(a, b, c);
     if (!is_finite(x)) x = centroid(face);
     const auto zone = dt_.conflict_zone(x, face[0]).vertices;
-    if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, zone)) return;
+    if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, zone)) {
+      // The split need not reach the subfacet: try it again after what that split queued.
+      queue_face(f, face);
+      return;
+    }
     if (!member_.inside_facet(f, x)) {
       // Theory says an outside circumcentre encroaches the facet's boundary; rounding, or a
       // protection the collar lacks after a dropped arc, can say otherwise. The centroid is
@@ -877,11 +882,13 @@ private:
   // Splits subsegment i of segment s at its parametric midpoint, replaces its arcs, and re-grooms
   // locally: a neighbouring non-end subsegment more than beta times longer than a half is split
   // too (Theorem 4.2 iii).
-  void split_subsegment(std::uint32_t s, std::size_t i) {
+  // Answers whether subsegment (s, i) was split (false: it is too short to split in floating
+  // point, and is counted).
+  bool split_subsegment(std::uint32_t s, std::size_t i) {
     std::vector<std::pair<std::uint32_t, VertexId>>
         work; // (segment, vertex at start of subsegment)
     work.push_back({s, g_.segments[s].vertices[i]});
-    bool first = true;
+    bool first = true, split = false;
     while (!work.empty()) {
       const auto [ss, u] = work.back();
       work.pop_back();
@@ -889,9 +896,14 @@ private:
       auto& gs = g_.segments[ss];
       if (ii < 0 || std::size_t(ii) + 1 >= gs.t.size()) continue;
       const std::size_t j = std::size_t(ii);
+      if (!split_one(ss, j)) {
+        ++st_.subsegments_too_short;
+        if (first) return false;
+        continue;
+      }
       if (!first) ++st_.regroom_splits;
       first = false;
-      split_one(ss, j);
+      split = true;
 
       // After the split, the halves are j and j + 1; the neighbours j - 1 and j + 2.
       const std::size_t k = gs.t.size() - 1; // subsegments
@@ -903,9 +915,12 @@ private:
       if (unbalanced(j + 2)) work.push_back({ss, gs.vertices[j + 2]});
     }
     region_dirty_ = true;
+    return split;
   }
 
-  void split_one(std::uint32_t s, std::size_t i) {
+  // Splits subsegment i of segment s at its parametric midpoint; false, changing nothing, when
+  // the midpoint rounds onto an end (or is a vertex already).
+  bool split_one(std::uint32_t s, std::size_t i) {
     auto& gs = g_.segments[s];
     const std::size_t k = gs.t.size() - 1;
     const VertexId u = gs.vertices[i], w = gs.vertices[i + 1];
@@ -913,6 +928,7 @@ private:
     const Point3& a = plc_.points[plc_.segments[s].a];
     const Point3& b = plc_.points[plc_.segments[s].b];
     const Point3 m{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.z + t * (b.z - a.z)};
+    if (!(t > gs.t[i] && t < gs.t[i + 1]) || dt_.find(m, u)) return false;
     // The arcs that change: the caps of (u, w); the joins over u and w; gates next to an end.
     const auto caps = arcs_owned(u, w, ArcKind::cap);
     std::vector<std::uint32_t> joins_u = arcs_owned(u, delaunay::none, ArcKind::join),
@@ -928,7 +944,7 @@ private:
     // the subsegments around it.
     gs.vertices.insert(gs.vertices.begin() + long(i) + 1, VertexId(dt_.size()));
     const VertexId mv = put(m, {VertexKind::on_segment, std::int32_t(s), t}, u);
-    gs.vertices[i + 1] = mv == delaunay::none ? *dt_.find(m, u) : mv;
+    gs.vertices[i + 1] = mv;
     const VertexId x = gs.vertices[i + 1];
     queue_segment(u, x);
     queue_segment(x, w);
@@ -950,7 +966,7 @@ private:
         kill_arc(a);
         ++st_.arcs_dropped;
       }
-      return;
+      return true;
     }
     // Rebuild, per side (facet, direction u into it) of each cap arc of (u, w): caps on the two
     // halves, the join over m, and the joins over u and w to the neighbours' caps.
@@ -1007,6 +1023,7 @@ private:
             join(f, s, m, gs.points[i + 2], gs.points[i + 3], f2, js[1], w, side);
         }
     }
+    return true;
   }
 
   // Sets e1, e2 and sweep of `arc` (centre, radius set) to run from collar point `from` to `to`

@@ -52,6 +52,9 @@ struct RefineOptions {
 struct RefineStats {
   std::size_t subsegment_splits = 0; ///< missing or encroached subsegments split
   std::size_t regroom_splits = 0;    ///< subsegments split to restore balance (Theorem 4.2 iii)
+  /// Subsegments that were to be split but whose midpoint rounds onto an end: left whole (the
+  /// mesh may then not conform there; verify says).
+  std::size_t subsegments_too_short = 0;
   std::size_t arc_splits = 0;
   std::size_t subfacet_splits = 0; ///< circumcentres of subfacets inserted
   std::size_t subfacet_fallbacks =
