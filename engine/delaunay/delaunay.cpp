@@ -129,6 +129,9 @@ struct Delaunay::Impl {
     std::sort(out.begin(), out.end());
   }
 
+  // The number of finite neighbours of v (computes and caches them).
+  std::size_t degree(VertexId v) { return neighbour_ids(v).size(); }
+
   const std::vector<VertexId>& neighbour_ids(VertexId v) {
     if (!star_known[v]) {
       compute_star(handles[v], star_ids[v]);
@@ -330,19 +333,13 @@ void Delaunay::neighbours(VertexId v, std::vector<VertexId>& out) const {
 
 bool Delaunay::is_edge(VertexId a, VertexId b) const {
   Impl& I = *impl_;
-  const VertexHandle ha = I.handle(a), hb = I.handle(b);
+  I.handle(a), I.handle(b); // range checks
   if (a == b || I.dt.dimension() < 1) return false;
-  if (I.dt.dimension() == 3) {
-    const auto cells = I.star(ha);
-    I.visits += cells.size();
-    return std::any_of(cells.begin(), cells.end(),
-                       [&](const CellHandle& c) { return c->has_vertex(hb); });
-  }
-  // CGAL's is_edge finds no edge in dimension 1: look among the adjacent vertices.
-  std::vector<VertexHandle> adjacent;
-  I.dt.adjacent_vertices(ha, std::back_inserter(adjacent));
-  I.visits += adjacent.size();
-  return std::find(adjacent.begin(), adjacent.end(), hb) != adjacent.end();
+  // The cached sorted neighbours (finite_adjacent_vertices is right in every dimension): a
+  // binary search, where CGAL's is_edge walks the whole star of a.
+  const auto& n = I.neighbour_ids(I.degree(a) <= I.degree(b) ? a : b);
+  I.visits += 1;
+  return std::binary_search(n.begin(), n.end(), I.degree(a) <= I.degree(b) ? b : a);
 }
 
 std::vector<CellVertices> Delaunay::incident_cells(VertexId v) const {
@@ -354,12 +351,16 @@ std::vector<CellVertices> Delaunay::incident_cells(VertexId v) const {
 
 bool Delaunay::is_face(VertexId a, VertexId b, VertexId c) const {
   Impl& I = *impl_;
-  const VertexHandle ha = I.handle(a), hb = I.handle(b), hc = I.handle(c);
   if (I.dt.dimension() < 3 || a == b || a == c || b == c) return false;
+  // Its three edges first, from the cached neighbours; then CGAL's test, which walks the star
+  // of its first corner: the one of fewest neighbours.
+  if (!is_edge(a, b) || !is_edge(a, c) || !is_edge(b, c)) return false;
+  std::array<VertexId, 3> v{a, b, c};
+  std::sort(v.begin(), v.end(), [&](VertexId x, VertexId y) { return I.degree(x) < I.degree(y); });
   CellHandle cell;
   int i = 0, j = 0, k = 0;
   ++I.visits;
-  return I.dt.is_facet(ha, hb, hc, cell, i, j, k);
+  return I.dt.is_facet(I.handle(v[0]), I.handle(v[1]), I.handle(v[2]), cell, i, j, k);
 }
 
 std::vector<Delaunay::StarCell> Delaunay::star(VertexId v) const {
