@@ -49,10 +49,12 @@ json to_json(const VerifyResult& r) {
   j["conformity"] = {{"holds", v.conformity.holds},
                      {"facets", v.conformity.facets},
                      {"facets_failing", v.conformity.facets_failing},
+                     {"facets_outside", v.conformity.facets_outside},
                      {"worst_facet_relative_error", v.conformity.worst_facet_error},
                      {"worst_facet", v.conformity.worst_facet},
                      {"segments", v.conformity.segments},
                      {"segments_failing", v.conformity.segments_failing},
+                     {"segments_outside", v.conformity.segments_outside},
                      {"worst_segment_relative_error", v.conformity.worst_segment_error},
                      {"worst_segment", v.conformity.worst_segment}};
   json hist = json::object();

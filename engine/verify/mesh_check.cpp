@@ -186,7 +186,38 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
   };
   CGAL::box_intersection_d(face_boxes.begin(), face_boxes.end(), facet_boxes.begin(),
                            facet_boxes.end(), on_facet);
+  // A facet no mesh face covers at all may lie outside the meshed volume, a tetrahedron on
+  // neither side (a wall between a volume hole and the outside, say): it bounds nothing of the
+  // mesh. Then no tetrahedron holds any point of it; tested at its triangles' centroids.
+  auto in_some_tet = [&](const Point3& x) {
+    for (const auto& t : mesh.tets) {
+      const K::Point_3 p[4] = {kp(P[t[0]]), kp(P[t[1]]), kp(P[t[2]]), kp(P[t[3]])};
+      const auto o = CGAL::orientation(p[0], p[1], p[2], p[3]);
+      if (o == CGAL::COPLANAR) continue;
+      bool in = true;
+      for (int k = 0; k < 4 && in; ++k) {
+        K::Point_3 q[4] = {p[0], p[1], p[2], p[3]};
+        q[k] = kp(x);
+        in = CGAL::orientation(q[0], q[1], q[2], q[3]) != -o;
+      }
+      if (in) return true;
+    }
+    return false;
+  };
   for (std::uint32_t f = 0; f < plc.facets.size(); ++f) {
+    // (At most three triangles: a facet with no face on it at all is wholly inside or outside
+    // unless the mesh is broken there, and each test walks all tetrahedra.)
+    if (covered[f] == 0 && !tri[f].empty() &&
+        std::none_of(tri[f].begin(), tri[f].begin() + long(std::min<std::size_t>(3, tri[f].size())),
+                     [&](const std::array<PointId, 3>& t) {
+                       const Point3 &a = plc.points[t[0]], &b = plc.points[t[1]],
+                                    &c = plc.points[t[2]];
+                       return in_some_tet(
+                           {(a.x + b.x + c.x) / 3, (a.y + b.y + c.y) / 3, (a.z + b.z + c.z) / 3});
+                     })) {
+      ++v.facets_outside;
+      continue;
+    }
     const double err =
         facet_area[f] > 0 ? std::fabs(covered[f] - facet_area[f]) / facet_area[f] : 1;
     if (err > max_error) ++v.facets_failing;
@@ -220,7 +251,12 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
   CGAL::box_intersection_d(edge_boxes.begin(), edge_boxes.end(), seg_boxes.begin(), seg_boxes.end(),
                            on_segment);
   for (std::uint32_t s = 0; s < plc.segments.size(); ++s) {
-    const double len = dist(plc.points[plc.segments[s].a], plc.points[plc.segments[s].b]);
+    const Point3 &a = plc.points[plc.segments[s].a], &b = plc.points[plc.segments[s].b];
+    if (seg_covered[s] == 0 && !in_some_tet(mid(a, b))) {
+      ++v.segments_outside;
+      continue;
+    }
+    const double len = dist(a, b);
     const double err = len > 0 ? std::fabs(seg_covered[s] - len) / len : 1;
     if (err > max_error) ++v.segments_failing;
     if (err > v.worst_segment_error || v.worst_segment.empty()) {
@@ -390,12 +426,19 @@ std::string MeshVerdict::summary() const {
                   delaunay.holds ? "holds" : "FAILS", delaunay.tets, delaunay.not_delaunay,
                   100 * delaunay.fraction_not_delaunay, delaunay.flat,
                   delaunay.worst.empty() ? "" : "; first: ", delaunay.worst);
-  s += fmt::format("(b) conformity: {} ({} facets, {} failing, worst relative error {:.3g}: {}; "
-                   "{} segments, {} failing, worst {:.3g}: {})\n",
+  s += fmt::format("(b) conformity: {} ({} facets, {} failing{}, worst relative error {:.3g}: {}; "
+                   "{} segments, {} failing{}, worst {:.3g}: {})\n",
                    conformity.holds ? "holds" : "FAILS", conformity.facets,
-                   conformity.facets_failing, conformity.worst_facet_error, conformity.worst_facet,
-                   conformity.segments, conformity.segments_failing, conformity.worst_segment_error,
-                   conformity.worst_segment);
+                   conformity.facets_failing,
+                   conformity.facets_outside
+                       ? fmt::format(", {} outside the meshed volume", conformity.facets_outside)
+                       : std::string(),
+                   conformity.worst_facet_error, conformity.worst_facet, conformity.segments,
+                   conformity.segments_failing,
+                   conformity.segments_outside
+                       ? fmt::format(", {} outside the meshed volume", conformity.segments_outside)
+                       : std::string(),
+                   conformity.worst_segment_error, conformity.worst_segment);
   return s;
 }
 

@@ -106,6 +106,32 @@ TEST(VerifyMesh, MissingTetrahedronBreaksConformity) {
   EXPECT_GT(v.conformity.worst_facet_error, 0.1) << v.conformity.worst_facet;
 }
 
+TEST(VerifyMesh, FacetsOutsideTheMeshedVolumeDoNotFail) {
+  // Two unit cubes side by side, two apart; the mesh fills the first only, as a mesh leaves out
+  // a volume hole: the second's facets and segments bound nothing of it.
+  SurfaceSoup two = cube_triangles();
+  const SurfaceSoup far = cube_triangles(3);
+  for (const auto& p : far.points)
+    two.points.push_back(p);
+  for (auto poly : far.polygons) {
+    for (auto& i : poly.loops[0])
+      i += 8;
+    two.polygons.push_back(poly);
+  }
+  const auto a = analyze(two);
+  ASSERT_TRUE(a.issues().empty());
+  TetMesh m = delaunay_mesh(cube_triangles().points);
+  auto v = check_mesh(a.plc(), triangles_of(a), m);
+  EXPECT_TRUE(v.conformity.holds) << v.summary();
+  EXPECT_EQ(v.conformity.facets_outside, 6u);
+  EXPECT_EQ(v.conformity.segments_outside, 12u);
+  // A facet inside the meshed volume with no face on it still fails: drop a tetrahedron.
+  m.tets.pop_back();
+  v = check_mesh(a.plc(), triangles_of(a), m);
+  EXPECT_FALSE(v.conformity.holds);
+  EXPECT_EQ(v.conformity.facets_outside, 6u);
+}
+
 TEST(VerifyMesh, DelaunayCountMatchesTheBruteForce) {
   // A random cloud: CGAL's Delaunay tetrahedralization is Delaunay, by the check and by the
   // brute force.

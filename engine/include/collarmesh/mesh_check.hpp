@@ -54,9 +54,13 @@ struct DelaunayVerdict {
 struct ConformityVerdict {
   bool holds = true;
   std::size_t facets = 0, facets_failing = 0;
+  /// Facets outside the meshed volume (no mesh face on them, no tetrahedron holding a point of
+  /// them: a wall between a volume hole and the outside); they do not fail.
+  std::size_t facets_outside = 0;
   std::size_t segments = 0, segments_failing = 0;
-  double worst_facet_error = 0;   ///< |covered - area| / area, largest over facets
-  double worst_segment_error = 0; ///< |covered - length| / length, largest over segments
+  std::size_t segments_outside = 0; ///< likewise: no mesh edge on them, in no tetrahedron
+  double worst_facet_error = 0;     ///< |covered - area| / area, largest over facets
+  double worst_segment_error = 0;   ///< |covered - length| / length, largest over segments
   std::string worst_facet, worst_segment;
 };
 
