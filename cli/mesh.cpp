@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 namespace collarmesh::cli {
 
@@ -24,6 +25,7 @@ double since(std::chrono::steady_clock::time_point t0) {
 json stats_json(const RefineStats& s) {
   return {{"subsegment_splits", s.subsegment_splits},
           {"regroom_splits", s.regroom_splits},
+          {"subsegments_too_short", s.subsegments_too_short},
           {"arc_splits", s.arc_splits},
           {"subfacet_splits", s.subfacet_splits},
           {"subfacet_fallbacks", s.subfacet_fallbacks},
@@ -101,6 +103,15 @@ int mesh_command(MeshOptions options, bool as_json) {
     return static_cast<int>(ExitCode::limit_reached);
   }
   if (progress) fmt::print(stderr, "\r\033[K");
+  if (mesh.tets.empty()) {
+    // Never write an empty mesh as if it were one: the domain stage found no tetrahedron inside.
+    throw std::runtime_error(fmt::format(
+        "{}: the domain is empty ({} tetrahedra outside, {} in volume holes, {} flat on a facet, "
+        "{} components): the facets do not enclose a volume in the tetrahedralization; nothing "
+        "written to {}",
+        options.groom.inspect.file, st.domain.outside, st.domain.in_holes, st.domain.flat_on_facet,
+        st.domain.components, options.output));
+  }
   mesh.file = options.output;
   exporters::write_tet_mesh(mesh, options.output);
   const double seconds = since(t0);
