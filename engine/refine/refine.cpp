@@ -606,6 +606,31 @@ private:
         requeue(cv);
         return;
       }
+      if (left_hull && !path.empty()) {
+        // The walk left the convex hull through a face of its last cell: a hull face on a
+        // facet (the domain's boundary there) is the subfacet the circumcentre lies beyond.
+        const CellVertices& last = path.back();
+        const K::Point_3 kx(x.x, x.y, x.z);
+        for (int k = 0; k < 4; ++k) {
+          const Face f = sorted(last[(k + 1) % 4], last[(k + 2) % 4], last[(k + 3) % 4]);
+          const std::int32_t facet = member_.facet_of_face(dt_, f[0], f[1], f[2]);
+          if (facet < 0 || on_one_segment(f)) continue;
+          auto kp = [&](VertexId v) {
+            const Point3& q = dt_.point(v);
+            return K::Point_3(q.x, q.y, q.z);
+          };
+          const auto side_x = CGAL::orientation(kp(f[0]), kp(f[1]), kp(f[2]), kx);
+          const auto side_in = CGAL::orientation(kp(f[0]), kp(f[1]), kp(f[2]), kp(last[k]));
+          if (side_x == CGAL::COPLANAR || side_x == side_in) continue;
+          if (in_region) return leave();
+          ++st_.rejected;
+          split_subfacet(std::uint32_t(facet), subfacet_at(std::uint32_t(facet), centroid(f), f));
+          requeue(cv);
+          return;
+        }
+        ++st_.left_unsplittable;
+        return;
+      }
       if (left_hull) {
         ++st_.left_unsplittable;
         return;
