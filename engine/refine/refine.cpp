@@ -814,11 +814,7 @@ private:
     Point3 x = collarmesh::circumcentre(a, b, c);
     if (!is_finite(x)) x = centroid(face);
     const auto zone = dt_.conflict_zone(x, face[0]).vertices;
-    if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, zone)) {
-      // The split need not reach the subfacet: try it again after what that split queued.
-      queue_face(f, face);
-      return;
-    }
+    if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, zone)) return;
     if (!member_.inside_facet(f, x)) {
       // Theory says an outside circumcentre encroaches the facet's boundary; rounding, or a
       // protection the collar lacks after a dropped arc, can say otherwise. The centroid is
