@@ -337,9 +337,10 @@ bool Delaunay::is_edge(VertexId a, VertexId b) const {
   if (a == b || I.dt.dimension() < 1) return false;
   // The cached sorted neighbours (finite_adjacent_vertices is right in every dimension): a
   // binary search, where CGAL's is_edge walks the whole star of a.
-  const auto& n = I.neighbour_ids(I.degree(a) <= I.degree(b) ? a : b);
+  if (I.degree(b) < I.degree(a)) std::swap(a, b);
+  const auto& n = I.neighbour_ids(a);
   I.visits += 1;
-  return std::binary_search(n.begin(), n.end(), I.degree(a) <= I.degree(b) ? b : a);
+  return std::binary_search(n.begin(), n.end(), b);
 }
 
 std::vector<CellVertices> Delaunay::incident_cells(VertexId v) const {

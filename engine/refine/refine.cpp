@@ -909,7 +909,7 @@ private:
     std::vector<std::pair<std::uint32_t, VertexId>>
         work; // (segment, vertex at start of subsegment)
     work.push_back({s, g_.segments[s].vertices[i]});
-    bool first = true, split = false;
+    bool first = true;
     while (!work.empty()) {
       const auto [ss, u] = work.back();
       work.pop_back();
@@ -924,7 +924,6 @@ private:
       }
       if (!first) ++st_.regroom_splits;
       first = false;
-      split = true;
 
       // After the split, the halves are j and j + 1; the neighbours j - 1 and j + 2.
       const std::size_t k = gs.t.size() - 1; // subsegments
@@ -936,7 +935,7 @@ private:
       if (unbalanced(j + 2)) work.push_back({ss, gs.vertices[j + 2]});
     }
     region_dirty_ = true;
-    return split;
+    return !first;
   }
 
   // Splits subsegment i of segment s at its parametric midpoint; false, changing nothing, when
