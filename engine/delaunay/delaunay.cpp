@@ -210,16 +210,38 @@ struct Delaunay::Impl {
             c->vertex(3)->info().id};
   }
 
-  // The cell with these four vertices, or a null handle.
+  // The cell with these four vertices, or a null handle: a search of the cells around one of
+  // them that stops where it finds it (CGAL's is_cell collects the whole star first; tags are
+  // looked up once per queued tetrahedron, so this is on the refinement's hot path).
   CellHandle find_cell(const CellVertices& v) const {
-    const VertexHandle a = handle(v[0]), b = handle(v[1]), c = handle(v[2]), d = handle(v[3]);
     if (dt.dimension() < 3) return CellHandle();
+    const VertexHandle a = handle(v[0]), b = handle(v[1]), c = handle(v[2]), d = handle(v[3]);
     if (a == b || a == c || a == d || b == c || b == d || c == d) return CellHandle();
-    CellHandle cell;
-    int i = 0, j = 0, k = 0, l = 0;
-    if (!dt.is_cell(a, b, c, d, cell, i, j, k, l)) return CellHandle();
-    return cell;
+    std::vector<CellHandle>& seen = scratch_cells;
+    seen.clear();
+    seen.push_back(a->cell());
+    a->cell()->tds_data().mark_processed();
+    CellHandle found;
+    for (std::size_t head = 0; head < seen.size() && found == CellHandle(); ++head) {
+      const CellHandle x = seen[head];
+      if (x->has_vertex(b) && x->has_vertex(c) && x->has_vertex(d)) {
+        found = x;
+        break;
+      }
+      const int ia = x->index(a);
+      for (int k = 0; k < 4; ++k) {
+        if (k == ia) continue;
+        const CellHandle n = x->neighbor(k);
+        if (!n->tds_data().is_clear()) continue;
+        n->tds_data().mark_processed();
+        seen.push_back(n);
+      }
+    }
+    for (const CellHandle& x : seen)
+      x->tds_data().clear();
+    return found;
   }
+  mutable std::vector<CellHandle> scratch_cells;
 };
 
 Delaunay::Delaunay() : impl_(std::make_unique<Impl>()) {}
@@ -472,6 +494,52 @@ std::vector<CellVertices> Delaunay::conflict_cell_list(const Point3& p, VertexId
   return out;
 }
 
+bool Delaunay::for_each_conflict_cell(
+    const Point3& p, VertexId hint,
+    const std::function<bool(const CellVertices&, bool infinite)>& visit) const {
+  check_point(p);
+  Impl& I = *impl_;
+  if (I.dt.dimension() < 3) return false;
+  const std::uint64_t before = I.predicates;
+  const K::Point_3 q = to_cgal(p);
+  const CellHandle start = I.locate_off_vertices(q, hint);
+  if (start == CellHandle()) {
+    I.visits += I.predicates - before;
+    return false;
+  }
+  // CGAL's find_conflicts, breadth first and stoppable: the located cell is in conflict, a
+  // neighbour is when p is strictly inside its circumsphere under CGAL's symbolic perturbation
+  // (Conflict_tester_3), so the zone is the one insert() would empty. The cells' TDS marks
+  // say which were tested, and are cleared before returning.
+  std::vector<CellHandle> tested{start};
+  start->tds_data().mark_in_conflict();
+  bool all = true;
+  for (std::size_t head = 0; head < tested.size(); ++head) {
+    const CellHandle c = tested[head];
+    if (!c->tds_data().is_in_conflict()) continue;
+    CellVertices cv{};
+    for (int k = 0; k < 4; ++k)
+      cv[k] = I.dt.is_infinite(c->vertex(k)) ? none : c->vertex(k)->info().id;
+    if (!visit(cv, I.dt.is_infinite(c))) {
+      all = false;
+      break;
+    }
+    for (int k = 0; k < 4; ++k) {
+      const CellHandle n = c->neighbor(k);
+      if (!n->tds_data().is_clear()) continue;
+      tested.push_back(n);
+      if (I.dt.side_of_sphere(n, q, true) == CGAL::ON_BOUNDED_SIDE)
+        n->tds_data().mark_in_conflict();
+      else
+        n->tds_data().mark_on_boundary();
+    }
+  }
+  for (const CellHandle& c : tested)
+    c->tds_data().clear();
+  I.visits += I.predicates - before;
+  return all;
+}
+
 std::vector<CellVertices> Delaunay::cells_along(const Point3& a, const Point3& b, VertexId hint,
                                                 std::size_t max_cells, bool* left_hull) const {
   check_point(a);
@@ -517,6 +585,14 @@ void Delaunay::for_each_cell(
   if (I.dt.dimension() < 3) return;
   for (const CellHandle c : I.dt.finite_cell_handles())
     f(I.vertices_of(c), c->info().tag);
+}
+
+void Delaunay::set_star_tags(VertexId v,
+                             const std::function<std::uint32_t(const CellVertices&)>& tag_of) {
+  Impl& I = *impl_;
+  if (I.dt.dimension() < 3) return;
+  for (const CellHandle& c : I.star(I.handle(v)))
+    if (!I.dt.is_infinite(c)) c->info().tag = tag_of(I.vertices_of(c));
 }
 
 std::optional<std::uint32_t> Delaunay::cell_tag(const CellVertices& c) const {

@@ -177,6 +177,10 @@ private:
   std::vector<CellVertices> stuck_;
   std::map<CellVertices, int> rejections_;
   Point3 last_where_;
+  // Scratch of improve()'s search in the collar region: vertices met (by epoch), faces on facets.
+  std::vector<std::uint32_t> seen_;
+  std::uint32_t epoch_ = 0;
+  std::vector<Face> facet_faces_;
 
   double seconds() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -468,9 +472,13 @@ private:
         changed = true;
       }
     }
+    dt_.set_star_tags(v, [&](const CellVertices& cv) {
+      for (std::size_t i = 0; i < star.size(); ++i)
+        if (star[i].cell == cv) return tag[i] < 0 ? 0 : std::uint32_t(tag[i]);
+      return std::uint32_t(0); // not in the star just read: cannot be
+    });
     for (std::size_t i = 0; i < star.size(); ++i) {
       const std::uint32_t t = tag[i] < 0 ? 0 : std::uint32_t(tag[i]);
-      dt_.set_cell_tag(star[i].cell, t);
       if (t > 0) consider(star[i].cell, t);
     }
   }
@@ -636,6 +644,53 @@ private:
         return;
       }
     }
+    if (in_region) {
+      // The adaptive rule needs only whether x would be rejected: the conflict zone is searched
+      // until the first reason (in the collar region zones run to hundreds of cells, arcs and
+      // cap points lying on common spheres; measured on spike-10-10.smesh: 380 on average
+      // against 32 outside). The reasons are those below, found in any order.
+      bool rejected = false, infinite = false, any = false;
+      ++epoch_;
+      facet_faces_.clear();
+      std::vector<std::pair<std::uint32_t, std::size_t>> at;
+      dt_.for_each_conflict_cell(x, cv[0], [&](const CellVertices& c, bool inf) {
+        if (inf) {
+          infinite = true;
+          return true;
+        }
+        any = true;
+        for (VertexId u : c) {
+          if (u >= seen_.size()) seen_.resize(u + 1024, 0);
+          if (seen_[u] == epoch_) continue;
+          seen_[u] = epoch_;
+          subsegments_at(u, at);
+          for (const auto& [sg, i] : at)
+            if (encroaches_subsegment(x, g_.segments[sg].points[i], g_.segments[sg].points[i + 1]))
+              return !(rejected = true);
+          if (u < arcs_at_.size())
+            for (std::uint32_t a : arcs_at_[u])
+              if (arc_alive_[a] && c_.arcs[a].sweep >= 2 * kMinArcSweep &&
+                  encroaches_arc(x, c_.arcs[a], kArcLens))
+                return !(rejected = true);
+        }
+        for (int k = 0; k < 4; ++k) {
+          const Face f = sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]);
+          if (member_.facet_of_face(dt_, f[0], f[1], f[2]) < 0 || on_one_segment(f)) continue;
+          if (std::find(facet_faces_.begin(), facet_faces_.end(), f) != facet_faces_.end() ||
+              encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2])))
+            return !(rejected = true);
+          facet_faces_.push_back(f);
+        }
+        return true;
+      });
+      if (rejected) return leave();
+      if (!any || infinite) {
+        ++st_.left_unsplittable;
+        return;
+      }
+      if (put(x, {VertexKind::free, -1, 0}, cv[0]) != delaunay::none) ++st_.circumcentres;
+      return;
+    }
     std::size_t infinite = 0;
     const auto cells = dt_.conflict_cell_list(x, cv[0], &infinite);
     if (cells.empty()) {
@@ -648,22 +703,28 @@ private:
     std::sort(zone.begin(), zone.end());
     zone.erase(std::unique(zone.begin(), zone.end()), zone.end());
 
-    if (in_region && (encroached_subsegment(x, zone) || encroached_arc(x, zone))) return leave();
     if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, zone)) {
       ++st_.rejected;
       requeue(cv);
       return;
     }
     // Subfacets the insertion would remove (a face of two conflict cells) or encroach.
-    std::map<Face, int> faces;
+    std::vector<Face> faces;
+    faces.reserve(4 * cells.size());
     for (const auto& c : cells)
       for (int k = 0; k < 4; ++k)
-        ++faces[sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4])];
-    for (const auto& [f, n] : faces) {
+        faces.push_back(sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]));
+    std::sort(faces.begin(), faces.end());
+    for (std::size_t i = 0; i < faces.size();) {
+      std::size_t j = i + 1;
+      while (j < faces.size() && faces[j] == faces[i])
+        ++j;
+      const Face f = faces[i];
+      const std::size_t n = j - i;
+      i = j;
       const std::int32_t facet = member_.facet_of_face(dt_, f[0], f[1], f[2]);
       if (facet < 0 || on_one_segment(f)) continue;
       if (n == 2 || encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2]))) {
-        if (in_region) return leave();
         ++st_.rejected;
         split_subfacet(std::uint32_t(facet), subfacet_at(std::uint32_t(facet), centroid(f), f));
         requeue(cv);

@@ -259,6 +259,75 @@ TEST(Delaunay, ConflictVerticesAreTheNeighboursAfterInsertion) {
   }
 }
 
+TEST(Delaunay, ConflictCellVisitsAreTheConflictZoneAndStopWhenAsked) {
+  const auto p = random_points(400, 23);
+  Delaunay dt;
+  dt.insert_many(p, input_infos(p.size()));
+  // Inside and outside the hull; below, in a cube whose corners are cospherical: the symbolic
+  // perturbation must pick the cells CGAL's find_conflicts picks.
+  auto candidates = random_points(60, 24, -0.5, 1.5);
+  candidates.push_back(p[3]); // a vertex: nothing to visit
+  for (const auto& c : candidates) {
+    std::size_t infinite = 0;
+    auto expected = dt.conflict_cell_list(c, none, &infinite);
+    for (auto& cell : expected)
+      std::sort(cell.begin(), cell.end());
+    std::sort(expected.begin(), expected.end());
+    std::vector<CellVertices> finite;
+    std::size_t inf = 0;
+    const bool all = dt.for_each_conflict_cell(c, none, [&](const CellVertices& cell, bool is_inf) {
+      if (is_inf) {
+        ++inf;
+        EXPECT_EQ(std::count(cell.begin(), cell.end(), none), 1);
+        return true;
+      }
+      finite.push_back(cell);
+      std::sort(finite.back().begin(), finite.back().end());
+      return true;
+    });
+    std::sort(finite.begin(), finite.end());
+    EXPECT_EQ(finite, expected);
+    EXPECT_EQ(inf, infinite);
+    EXPECT_EQ(all, !expected.empty() || infinite > 0);
+    // Stopping at the first cell visits one.
+    std::size_t visited = 0;
+    const bool stopped = !dt.for_each_conflict_cell(c, none, [&](const CellVertices&, bool) {
+      ++visited;
+      return false;
+    });
+    EXPECT_TRUE(stopped);
+    EXPECT_EQ(visited, expected.empty() && infinite == 0 ? 0u : 1u);
+  }
+  EXPECT_TRUE(dt.is_valid());
+  Delaunay cube = cube_delaunay();
+  std::size_t n = 0;
+  cube.for_each_conflict_cell({0.25, 0.5, 0.5}, none, [&](const CellVertices&, bool) {
+    ++n;
+    return true;
+  });
+  EXPECT_EQ(n, cube.conflict_cell_list({0.25, 0.5, 0.5}).size());
+}
+
+TEST(Delaunay, StarTagsAreSetOnEveryCellAroundTheVertex) {
+  const auto p = random_points(200, 25);
+  Delaunay dt;
+  dt.insert_many(p, input_infos(p.size()));
+  const VertexId v = 17;
+  dt.set_star_tags(v,
+                   [&](const CellVertices& c) { return std::uint32_t(c[0] + c[1] + c[2] + c[3]); });
+  std::size_t around = 0;
+  dt.for_each_cell([&](const CellVertices& c, std::uint32_t& tag) {
+    if (std::find(c.begin(), c.end(), v) == c.end()) {
+      EXPECT_EQ(tag, 0u);
+      return;
+    }
+    EXPECT_EQ(tag, c[0] + c[1] + c[2] + c[3]);
+    EXPECT_EQ(dt.cell_tag(c), std::optional<std::uint32_t>(tag)) << "found by cell_tag too";
+    ++around;
+  });
+  EXPECT_EQ(around, dt.incident_cells(v).size());
+}
+
 TEST(Delaunay, NearestVertexMatchesBruteForce) {
   const auto p = random_points(2000, 31);
   const auto queries = random_points(200, 32, -0.2, 1.2);

@@ -160,6 +160,9 @@ public:
   /// Right after v's insertion these are exactly the cells the insertion made, and their
   /// neighbours opposite v are the cells that bounded its cavity (they keep their tags).
   std::vector<StarCell> star(VertexId v) const;
+  /// Sets the tag of every finite cell incident to `v` to tag_of(its vertices): star() and
+  /// set_cell_tag() per cell would search v's star once per cell.
+  void set_star_tags(VertexId v, const std::function<std::uint32_t(const CellVertices&)>& tag_of);
 
   // --- proximity and conflicts ---------------------------------------------------------------
 
@@ -186,6 +189,14 @@ public:
   /// `infinite` (if given) how many infinite cells are.
   std::vector<CellVertices> conflict_cell_list(const Point3& p, VertexId hint = none,
                                                std::size_t* infinite = nullptr) const;
+  /// Visits the cells in conflict with `p` (the cells of conflict_cell_list, infinite ones
+  /// with `infinite` set and their infinite vertex as `none`), breadth first from the cell
+  /// holding p, until `visit` answers false: a caller that only needs to know whether the zone
+  /// holds something stops there instead of paying for the whole zone. Answers whether every
+  /// cell was visited (false too when p is a vertex or the dimension is below 3: nothing visited).
+  bool for_each_conflict_cell(
+      const Point3& p, VertexId hint,
+      const std::function<bool(const CellVertices&, bool infinite)>& visit) const;
 
   // --- cells and their tags ------------------------------------------------------------------
 
