@@ -242,6 +242,17 @@ struct Delaunay::Impl {
     return found;
   }
   mutable std::vector<CellHandle> scratch_cells;
+  // The cell `ref` refers to if it is still c (constant time), else, without a reference, the
+  // search above.
+  CellHandle find_cell(const CellVertices& c, Delaunay::CellRef ref) const {
+    if (ref.cell == nullptr) return find_cell(c);
+    const auto& cells = dt.tds().cells();
+    const auto it = cells.iterator_to(*static_cast<const Dt::Cell*>(ref.cell));
+    if (!cells.is_used(it)) return CellHandle();
+    for (VertexId v : c)
+      if (!it->has_vertex(handle(v))) return CellHandle(); // its slot holds another cell now
+    return dt.tds().cells().iterator_to(const_cast<Dt::Cell&>(*it));
+  }
 };
 
 Delaunay::Delaunay() : impl_(std::make_unique<Impl>()) {}
@@ -397,6 +408,7 @@ std::vector<Delaunay::StarCell> Delaunay::star(VertexId v) const {
     if (I.dt.is_infinite(c)) continue;
     StarCell s;
     s.cell = I.vertices_of(c);
+    s.ref = {&*c};
     s.tag = c->info().tag;
     const CellHandle n = c->neighbor(c->index(h));
     s.opposite_infinite = I.dt.is_infinite(n);
@@ -587,12 +599,39 @@ void Delaunay::for_each_cell(
     f(I.vertices_of(c), c->info().tag);
 }
 
-void Delaunay::set_star_tags(VertexId v,
-                             const std::function<std::uint32_t(const CellVertices&)>& tag_of) {
+void Delaunay::for_each_cell(
+    const std::function<void(const CellVertices&, std::uint32_t& tag, CellRef)>& f) {
   Impl& I = *impl_;
   if (I.dt.dimension() < 3) return;
-  for (const CellHandle& c : I.star(I.handle(v)))
-    if (!I.dt.is_infinite(c)) c->info().tag = tag_of(I.vertices_of(c));
+  for (const CellHandle c : I.dt.finite_cell_handles())
+    f(I.vertices_of(c), c->info().tag, CellRef{&*c});
+}
+
+std::optional<std::uint32_t> Delaunay::cell_tag(const CellVertices& c, CellRef ref) const {
+  const CellHandle cell = impl_->find_cell(c, ref);
+  if (cell == CellHandle()) return std::nullopt;
+  return cell->info().tag;
+}
+
+bool Delaunay::set_cell_tag(const CellVertices& c, CellRef ref, std::uint32_t tag) {
+  const CellHandle cell = impl_->find_cell(c, ref);
+  if (cell == CellHandle()) return false;
+  cell->info().tag = tag;
+  return true;
+}
+
+std::optional<std::array<Delaunay::Across, 4>> Delaunay::across(const CellVertices& c,
+                                                                CellRef ref) const {
+  Impl& I = *impl_;
+  const CellHandle cell = I.find_cell(c, ref);
+  if (cell == CellHandle()) return std::nullopt;
+  std::array<Across, 4> out{};
+  for (int k = 0; k < 4; ++k) {
+    const CellHandle n = cell->neighbor(cell->index(I.handle(c[k])));
+    out[k].tag = n->info().tag;
+    if (!I.dt.is_infinite(n)) out[k].opposite = n->vertex(n->index(cell))->info().id;
+  }
+  return out;
 }
 
 std::optional<std::uint32_t> Delaunay::cell_tag(const CellVertices& c) const {

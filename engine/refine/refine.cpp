@@ -101,9 +101,10 @@ public:
         if (std::llround(seed.attribute) == regions_[k] && seed.max_volume > 0)
           region_max_volume_[k + 1] = seed.max_volume;
     quality_ = true;
-    dt_.for_each_cell([&](const CellVertices& cv, std::uint32_t& tag) {
-      if (tag > 0) consider(cv, tag);
-    });
+    dt_.for_each_cell(
+        [&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef ref) {
+          if (tag > 0) consider(cv, tag, ref);
+        });
     drain();
     // The tetrahedra the adaptive rule left: still there, still poor, still in the region.
     for (bool again = true; again;) {
@@ -172,7 +173,16 @@ private:
   std::deque<std::pair<std::uint32_t, Face>> face_q_;
   std::set<std::pair<VertexId, VertexId>> seg_pending_;
   std::set<std::pair<std::uint32_t, Face>> face_pending_;
-  std::priority_queue<std::pair<double, CellVertices>> tet_q_;
+  // Poor tetrahedra, worst first (ties by vertices), with the reference that finds them again.
+  struct Queued {
+    double priority;
+    CellVertices cell;
+    delaunay::Delaunay::CellRef ref;
+    bool operator<(const Queued& o) const {
+      return priority != o.priority ? priority < o.priority : cell < o.cell;
+    }
+  };
+  std::priority_queue<Queued> tet_q_;
   std::vector<CellVertices> left_;
   std::vector<CellVertices> stuck_;
   std::map<CellVertices, int> rejections_;
@@ -472,14 +482,10 @@ private:
         changed = true;
       }
     }
-    dt_.set_star_tags(v, [&](const CellVertices& cv) {
-      for (std::size_t i = 0; i < star.size(); ++i)
-        if (star[i].cell == cv) return tag[i] < 0 ? 0 : std::uint32_t(tag[i]);
-      return std::uint32_t(0); // not in the star just read: cannot be
-    });
     for (std::size_t i = 0; i < star.size(); ++i) {
       const std::uint32_t t = tag[i] < 0 ? 0 : std::uint32_t(tag[i]);
-      if (t > 0) consider(star[i].cell, t);
+      dt_.set_cell_tag(star[i].cell, star[i].ref, t);
+      if (t > 0) consider(star[i].cell, t, star[i].ref);
     }
   }
 
@@ -501,23 +507,24 @@ private:
     return false;
   }
 
-  void consider(const CellVertices& cv, std::uint32_t tag) {
+  void consider(const CellVertices& cv, std::uint32_t tag, delaunay::Delaunay::CellRef ref = {}) {
     if (!poor(cv, tag)) return;
     const double r =
         radius_edge_ratio(dt_.point(cv[0]), dt_.point(cv[1]), dt_.point(cv[2]), dt_.point(cv[3]));
-    tet_q_.push({std::isfinite(r) ? r : 1e300, cv});
+    tet_q_.push({std::isfinite(r) ? r : 1e300, cv, ref});
   }
 
   // Splits the flat tetrahedra on a facet that have domain cells on both sides of it, at the
   // circumcentre of their largest face (rules of split_subfacet). Answers how many it split.
   std::size_t split_flat_on_internal_facets() {
-    std::vector<CellVertices> flat;
-    dt_.for_each_cell([&](const CellVertices& cv, std::uint32_t&) {
-      if (member_.on_one_facet(dt_, cv)) flat.push_back(cv);
+    std::vector<std::pair<CellVertices, delaunay::Delaunay::CellRef>> flat;
+    dt_.for_each_cell([&](const CellVertices& cv, std::uint32_t&, delaunay::Delaunay::CellRef ref) {
+      if (member_.on_one_facet(dt_, cv)) flat.push_back({cv, ref});
     });
     std::size_t split = 0;
-    for (const auto& cv : flat) {
-      if (!dt_.cell_tag(cv)) continue; // gone with an earlier split
+    for (const auto& [cv, ref] : flat) {
+      const auto across = dt_.across(cv, ref);
+      if (!across) continue; // gone with an earlier split
       std::int32_t facet = -1;
       for (std::uint32_t f : member_.facets_of(dt_.info(cv[0]))) {
         bool all = true;
@@ -531,21 +538,10 @@ private:
       const Point3 n = unit(plc_.facets[facet].normal);
       const Point3& o = dt_.point(cv[0]);
       bool above = false, below = false;
-      for (int k = 0; k < 4; ++k) {
-        const VertexId a = cv[(k + 1) % 4], b = cv[(k + 2) % 4], c = cv[(k + 3) % 4];
-        for (const auto& nc : dt_.incident_cells(a)) {
-          if (std::find(nc.begin(), nc.end(), b) == nc.end() ||
-              std::find(nc.begin(), nc.end(), c) == nc.end() ||
-              std::find(nc.begin(), nc.end(), cv[k]) != nc.end())
-            continue;
-          const auto t = dt_.cell_tag(nc);
-          if (!t || *t == 0) continue;
-          for (VertexId w : nc)
-            if (w != a && w != b && w != c) {
-              const double side = dot(n, sub(dt_.point(w), o));
-              (side > 0 ? above : below) = true;
-            }
-        }
+      for (const auto& [w, t] : *across) {
+        if (w == delaunay::none || t == 0) continue;
+        const double side = dot(n, sub(dt_.point(w), o));
+        (side > 0 ? above : below) = true;
       }
       if (!(above && below)) continue;
       Face best{};
@@ -567,10 +563,10 @@ private:
   // Works through the poor tetrahedra, restoring conformity after each.
   void drain() {
     while (!tet_q_.empty()) {
-      const auto [prio, cv] = tet_q_.top();
+      const Queued q = tet_q_.top();
       tet_q_.pop();
-      (void)prio;
-      const auto tag = dt_.cell_tag(cv);
+      const CellVertices& cv = q.cell;
+      const auto tag = dt_.cell_tag(cv, q.ref);
       if (!tag || *tag == 0 || !poor(cv, *tag)) continue;
       improve(cv);
       conform();

@@ -308,24 +308,57 @@ TEST(Delaunay, ConflictCellVisitsAreTheConflictZoneAndStopWhenAsked) {
   EXPECT_EQ(n, cube.conflict_cell_list({0.25, 0.5, 0.5}).size());
 }
 
-TEST(Delaunay, StarTagsAreSetOnEveryCellAroundTheVertex) {
+TEST(Delaunay, CellReferencesFindTheirCellUntilItIsDestroyed) {
   const auto p = random_points(200, 25);
   Delaunay dt;
   dt.insert_many(p, input_infos(p.size()));
-  const VertexId v = 17;
-  dt.set_star_tags(v,
-                   [&](const CellVertices& c) { return std::uint32_t(c[0] + c[1] + c[2] + c[3]); });
-  std::size_t around = 0;
-  dt.for_each_cell([&](const CellVertices& c, std::uint32_t& tag) {
-    if (std::find(c.begin(), c.end(), v) == c.end()) {
-      EXPECT_EQ(tag, 0u);
-      return;
-    }
-    EXPECT_EQ(tag, c[0] + c[1] + c[2] + c[3]);
-    EXPECT_EQ(dt.cell_tag(c), std::optional<std::uint32_t>(tag)) << "found by cell_tag too";
-    ++around;
+  std::vector<std::pair<CellVertices, Delaunay::CellRef>> refs;
+  dt.for_each_cell([&](const CellVertices& c, std::uint32_t& tag, Delaunay::CellRef ref) {
+    tag = 3;
+    refs.push_back({c, ref});
   });
-  EXPECT_EQ(around, dt.incident_cells(v).size());
+  ASSERT_EQ(refs.size(), dt.number_of_cells());
+  for (const auto& [c, ref] : refs) {
+    auto reversed = c;
+    std::reverse(reversed.begin(), reversed.end());
+    EXPECT_EQ(dt.cell_tag(reversed, ref), std::optional<std::uint32_t>(3));
+  }
+  EXPECT_TRUE(dt.set_cell_tag(refs[0].first, refs[0].second, 5));
+  EXPECT_EQ(dt.cell_tag(refs[0].first), std::optional<std::uint32_t>(5));
+  // across(): the cell opposite each corner, as the incident cells say.
+  for (std::size_t i = 0; i < 20; ++i) {
+    const auto& [c, ref] = refs[i];
+    const auto a = dt.across(c, ref);
+    ASSERT_TRUE(a.has_value());
+    for (int k = 0; k < 4; ++k) {
+      const VertexId u = c[(k + 1) % 4], v = c[(k + 2) % 4], w = c[(k + 3) % 4];
+      VertexId expected = none;
+      for (const auto& n : dt.incident_cells(u))
+        if (std::count(n.begin(), n.end(), v) && std::count(n.begin(), n.end(), w) &&
+            !std::count(n.begin(), n.end(), c[k]))
+          for (VertexId x : n)
+            if (x != u && x != v && x != w) expected = x;
+      EXPECT_EQ((*a)[k].opposite, expected);
+    }
+  }
+  // An insertion destroys its conflict cells: their references answer no cell, the others
+  // still find theirs (with the new cells reusing freed slots).
+  const Point3 q{0.5, 0.5, 0.5};
+  auto gone = dt.conflict_cell_list(q);
+  for (auto& c : gone)
+    std::sort(c.begin(), c.end());
+  ASSERT_TRUE(dt.insert(q, {}).inserted);
+  std::size_t destroyed = 0;
+  for (const auto& [c, ref] : refs) {
+    auto key = c;
+    std::sort(key.begin(), key.end());
+    const bool was_gone = std::find(gone.begin(), gone.end(), key) != gone.end();
+    EXPECT_EQ(dt.cell_tag(c, ref).has_value(), !was_gone);
+    EXPECT_EQ(dt.cell_tag(c, ref), dt.cell_tag(c));
+    destroyed += was_gone;
+  }
+  EXPECT_EQ(destroyed, gone.size());
+  EXPECT_FALSE(dt.across(gone[0]).has_value());
 }
 
 TEST(Delaunay, NearestVertexMatchesBruteForce) {

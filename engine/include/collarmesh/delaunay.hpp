@@ -95,6 +95,12 @@ struct ConflictZone {
 /// queries answer as documented at `conflict_zone`.
 ///
 /// Movable, not copyable; a moved-from Delaunay may only be destroyed or assigned to.
+/// A cell as it was when handed out (by Delaunay::star() or for_each_cell()): a lookup with it
+/// takes constant time while the cell exists and tells when it is gone. Opaque.
+struct CellRef {
+  const void* cell = nullptr;
+};
+
 class Delaunay {
 public:
   Delaunay();
@@ -149,9 +155,11 @@ public:
   /// Whether (a, b, c) is a face (triangle) of the triangulation, in dimension 3.
   bool is_face(VertexId a, VertexId b, VertexId c) const;
 
+  using CellRef = delaunay::CellRef;
   /// A finite cell around a vertex v, with what lies across its face opposite v.
   struct StarCell {
     CellVertices cell;
+    CellRef ref;
     std::uint32_t tag = 0;
     bool opposite_infinite = false; ///< the cell across the face opposite v is infinite
     std::uint32_t opposite_tag = 0; ///< else its tag
@@ -160,9 +168,6 @@ public:
   /// Right after v's insertion these are exactly the cells the insertion made, and their
   /// neighbours opposite v are the cells that bounded its cavity (they keep their tags).
   std::vector<StarCell> star(VertexId v) const;
-  /// Sets the tag of every finite cell incident to `v` to tag_of(its vertices): star() and
-  /// set_cell_tag() per cell would search v's star once per cell.
-  void set_star_tags(VertexId v, const std::function<std::uint32_t(const CellVertices&)>& tag_of);
 
   // --- proximity and conflicts ---------------------------------------------------------------
 
@@ -206,13 +211,29 @@ public:
   std::vector<CellVertices> cells() const;
   /// Calls `f` on each finite cell with its vertices and its tag, which `f` may change.
   void for_each_cell(const std::function<void(const CellVertices&, std::uint32_t& tag)>& f);
+  /// for_each_cell, with each cell's reference.
+  void
+  for_each_cell(const std::function<void(const CellVertices&, std::uint32_t& tag, CellRef)>& f);
   /// The tag of the cell with these four vertices (in any order), if it is a cell.
   std::optional<std::uint32_t> cell_tag(const CellVertices& c) const;
+  /// cell_tag(c), where `ref` is c's reference (or empty: then as cell_tag(c)). A cell an
+  /// insertion destroyed never comes back (there are no removals, and a cell's circumsphere
+  /// holds the point that destroyed it), so a reference whose cell is gone answers no cell.
+  std::optional<std::uint32_t> cell_tag(const CellVertices& c, CellRef ref) const;
   /// Sets the tag of the cell with these four vertices (any order); false if it is no cell.
   /// A tag lives as long as its cell: an insertion destroys the cells in conflict with the new
   /// point, and the cells it creates have tag 0. Stages that need more than a tag keep their
   /// own maps, keyed by the sorted vertex quadruple.
   bool set_cell_tag(const CellVertices& c, std::uint32_t tag);
+  /// set_cell_tag(c, tag) through c's reference (see cell_tag(c, ref)).
+  bool set_cell_tag(const CellVertices& c, CellRef ref, std::uint32_t tag);
+  /// What lies across the face of cell c opposite c[k]: the vertex of that cell off the face
+  /// (`none` where it is infinite) and its tag. Nothing if c is no cell.
+  struct Across {
+    VertexId opposite = none;
+    std::uint32_t tag = 0;
+  };
+  std::optional<std::array<Across, 4>> across(const CellVertices& c, CellRef ref = {}) const;
 
   // --- work counters and checks --------------------------------------------------------------
 
