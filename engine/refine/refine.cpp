@@ -376,7 +376,6 @@ private:
           dt_.size(), last_where_);
     }
     last_where_ = x;
-    const auto zone = dt_.conflict_zone(x, hint).vertices;
     const auto ins = dt_.insert(x, info, hint);
     if (!ins.inserted) {
       // A free vertex that turns out to lie where a facet or segment vertex is wanted becomes
@@ -391,6 +390,8 @@ private:
       return delaunay::none;
     }
     const VertexId v = ins.id;
+    // The cavity's vertices: all on its boundary (it is star-shaped from v), so v's neighbours.
+    const auto zone = dt_.neighbours(v);
     grow_vertex_maps();
     add_to_planes(v);
     // A subfacet or subsegment the insertion removed had all its corners on the cavity's
