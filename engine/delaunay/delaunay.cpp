@@ -370,7 +370,11 @@ bool Delaunay::is_edge(VertexId a, VertexId b) const {
   if (a == b || I.dt.dimension() < 1) return false;
   // The cached sorted neighbours (finite_adjacent_vertices is right in every dimension): a
   // binary search, where CGAL's is_edge walks the whole star of a.
-  if (I.degree(b) < I.degree(a)) std::swap(a, b);
+  // Each insertion forgets its neighbours' stars: search a star still known if there is one
+  // (the smaller if both are), rather than recompute one only to compare sizes.
+  if (I.star_known[a] != I.star_known[b] ? bool(I.star_known[b])
+                                         : I.star_known[a] && I.degree(b) < I.degree(a))
+    std::swap(a, b);
   const auto& n = I.neighbour_ids(a);
   I.visits += 1;
   return std::binary_search(n.begin(), n.end(), b);
@@ -390,7 +394,11 @@ bool Delaunay::is_face(VertexId a, VertexId b, VertexId c) const {
   // of its first corner: the one of fewest neighbours.
   if (!is_edge(a, b) || !is_edge(a, c) || !is_edge(b, c)) return false;
   std::array<VertexId, 3> v{a, b, c};
-  std::sort(v.begin(), v.end(), [&](VertexId x, VertexId y) { return I.degree(x) < I.degree(y); });
+  // (the edge tests above have left at least one star known: an unknown one counts as large)
+  auto degree = [&](VertexId x) {
+    return I.star_known[x] ? I.star_ids[x].size() : std::numeric_limits<std::size_t>::max();
+  };
+  std::sort(v.begin(), v.end(), [&](VertexId x, VertexId y) { return degree(x) < degree(y); });
   CellHandle cell;
   int i = 0, j = 0, k = 0;
   ++I.visits;
