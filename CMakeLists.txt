@@ -64,7 +64,7 @@ target_link_libraries(collarmesh_importers
   PRIVATE CGAL::CGAL fmt::fmt)
 
 # --- engine/delaunay: the live Delaunay tetrahedralization, the one user of CGAL's Triangulation_3
-add_library(collarmesh_delaunay STATIC engine/delaunay/delaunay.cpp)
+add_library(collarmesh_delaunay STATIC engine/delaunay/delaunay.cpp engine/delaunay/circumsphere.cpp)
 target_include_directories(collarmesh_delaunay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine/include)
 target_link_libraries(collarmesh_delaunay PUBLIC collarmesh_core PRIVATE CGAL::CGAL)
 

@@ -4,6 +4,7 @@
 #include "report.hpp"
 #include "tet_mesh_writer.hpp"
 
+#include "collarmesh/circumsphere.hpp"
 #include "collarmesh/collar.hpp"
 
 #include <fmt/format.h>
@@ -124,13 +125,13 @@ int mesh_command(MeshOptions options, bool as_json) {
     seg_points.push_back(gs.points);
   const CollarRegion region = CollarRegion::of(c.groomed.plc, st.sharp, seg_points);
   for (const auto& t : mesh.tets) {
-    const double r = radius_edge_ratio(mesh.points[t[0]], mesh.points[t[1]], mesh.points[t[2]],
-                                       mesh.points[t[3]]);
+    const double r = robust_radius_edge_ratio(mesh.points[t[0]], mesh.points[t[1]],
+                                              mesh.points[t[2]], mesh.points[t[3]]);
     worst = std::max(worst, r);
     if (r > options.groom.params.mu) ++above;
     if (r > options.groom.params.mu) {
       const auto& p = mesh.points;
-      const Point3 x = circumcentre(p[t[0]], p[t[1]], p[t[2]], p[t[3]]);
+      const Point3 x = robust_circumcentre(p[t[0]], p[t[1]], p[t[2]], p[t[3]]);
       if (region.contains(x)) ++above_in_collar;
     }
   }

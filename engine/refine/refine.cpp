@@ -4,6 +4,7 @@
 #include "collarmesh/refine.hpp"
 
 #include "../collar/arcs.hpp"
+#include "collarmesh/circumsphere.hpp"
 #include "collarmesh/encroach.hpp"
 
 #include <CGAL/Delaunay_triangulation_2.h>
@@ -347,8 +348,8 @@ private:
   }
 
   Point3 circumcentre(const CellVertices& cv) const {
-    return collarmesh::circumcentre(dt_.point(cv[0]), dt_.point(cv[1]), dt_.point(cv[2]),
-                                    dt_.point(cv[3]));
+    return robust_circumcentre(dt_.point(cv[0]), dt_.point(cv[1]), dt_.point(cv[2]),
+                               dt_.point(cv[3]));
   }
 
   // --- insertion -------------------------------------------------------------------------------
@@ -496,7 +497,7 @@ private:
     if (member_.on_one_facet(dt_, cv)) return false; // flat on a facet: dropped from the mesh
     const Point3 &a = dt_.point(cv[0]), &b = dt_.point(cv[1]), &c = dt_.point(cv[2]),
                  &d = dt_.point(cv[3]);
-    if (radius_edge_ratio(a, b, c, d) > p_.mu) return true;
+    if (robust_radius_edge_ratio(a, b, c, d) > p_.mu) return true;
     if (o_.max_edge > 0) {
       const Point3* q[4] = {&a, &b, &c, &d};
       for (int i = 0; i < 4; ++i)
@@ -510,8 +511,8 @@ private:
 
   void consider(const CellVertices& cv, std::uint32_t tag, delaunay::Delaunay::CellRef ref = {}) {
     if (!poor(cv, tag)) return;
-    const double r =
-        radius_edge_ratio(dt_.point(cv[0]), dt_.point(cv[1]), dt_.point(cv[2]), dt_.point(cv[3]));
+    const double r = robust_radius_edge_ratio(dt_.point(cv[0]), dt_.point(cv[1]), dt_.point(cv[2]),
+                                              dt_.point(cv[3]));
     tet_q_.push({std::isfinite(r) ? r : 1e300, cv, ref});
   }
 

@@ -1,7 +1,9 @@
 // Verify: the judge of a tetrahedral mesh against its input PLC (see mesh_check.hpp). It reads
-// only the PLC, the facet triangulations and the mesh; it shares nothing with the mesher.
+// only the PLC, the facet triangulations and the mesh; it shares with the mesher only the
+// collar region's definition and CGAL's robust circumcentres (collarmesh/circumsphere.hpp).
 #include "collarmesh/mesh_check.hpp"
 
+#include "collarmesh/circumsphere.hpp"
 #include "collarmesh/collar_region.hpp"
 
 #include "kd_points.hpp"
@@ -282,14 +284,14 @@ void report_quality(const TetMesh& mesh, double mu, const CollarRegion& region, 
     // A flat tetrahedron has no circumsphere: its ratio is infinite; (a) counts it.
     const double ratio = CGAL::orientation(kp(p[0]), kp(p[1]), kp(p[2]), kp(p[3])) == CGAL::COPLANAR
                              ? HUGE_VAL
-                             : radius_edge_ratio(p[0], p[1], p[2], p[3]);
+                             : robust_radius_edge_ratio(p[0], p[1], p[2], p[3]);
     std::size_t bin = 0;
     while (bin + 1 < q.histogram.size() && ratio >= QualityReport::bin_lows[bin + 1])
       ++bin;
     ++q.histogram[bin];
     if (ratio > mu) {
       ++q.above_mu;
-      const Point3 x = circumcentre(p[0], p[1], p[2], p[3]);
+      const Point3 x = robust_circumcentre(p[0], p[1], p[2], p[3]);
       if (region.contains(x)) {
         ++q.above_mu_in_collar;
       } else if (q.first_outside_collar.empty()) {

@@ -1,7 +1,9 @@
 // Tests of engine/delaunay: CGAL's Delaunay tetrahedralization behind collarmesh's interface
 // (vertex infos and dense ids, hints, conflict zones without insertion, nearest vertices, cell
-// tags, work counters).
+// tags, work counters; robust circumcentres).
 #include "collarmesh/delaunay.hpp"
+
+#include "collarmesh/circumsphere.hpp"
 
 #include <gtest/gtest.h>
 
@@ -553,4 +555,38 @@ TEST(Delaunay, BadArgumentsThrow) {
   EXPECT_THROW(dt.insert_many({{0.3, 0.3, 0.3}}, {}), std::invalid_argument);
   EXPECT_EQ(dt.size(), 9u);
   EXPECT_TRUE(dt.is_valid());
+}
+
+// Four nearly cocircular points across the thin wedge of wedge-5.smesh, from a mesh of it: the
+// double solution put the circumcentre 2 units away on the wrong side (radius-edge 286), the
+// exact one is 0.033 away inside the wedge (radius-edge 4.7).
+TEST(Circumsphere, NearlyFlatTetrahedronGetsItsExactCircumcentre) {
+  const Point3 a{0.080189829128655021, 0.47843174624145662, 0.0069890041185157242};
+  const Point3 b{0.080493818857422308, 0.52156825375854343, 0};
+  const Point3 c{0.080493818857422322, 0.47843174624145662, 0};
+  const Point3 d{0.080189829128655007, 0.52156825375854343, 0.0069890041185157225};
+  const Point3 naive = circumcentre(a, b, c, d);
+  EXPECT_LT(naive.x, -1) << "the double solution this guards against";
+  const Point3 x = robust_circumcentre(a, b, c, d);
+  EXPECT_NEAR(x.x, 0.10477161503795421, 1e-12);
+  EXPECT_NEAR(x.y, 0.5, 1e-12);
+  EXPECT_NEAR(x.z, 0.0045570862883773152, 1e-12);
+  const Point3 y = robust_circumcentre(a, b, d, c); // the other orientation
+  EXPECT_EQ(x.x, y.x);
+  EXPECT_EQ(x.y, y.y);
+  EXPECT_EQ(x.z, y.z);
+  EXPECT_NEAR(robust_radius_edge_ratio(a, b, c, d), 4.69, 0.01);
+}
+
+TEST(Circumsphere, WellShapedAndFlatTetrahedra) {
+  const Point3 a{0, 0, 0}, b{1, 0, 0}, c{0, 1, 0}, d{0, 0, 1};
+  const Point3 x = robust_circumcentre(a, b, c, d);
+  EXPECT_DOUBLE_EQ(x.x, 0.5);
+  EXPECT_DOUBLE_EQ(x.y, 0.5);
+  EXPECT_DOUBLE_EQ(x.z, 0.5);
+  EXPECT_NEAR(robust_radius_edge_ratio(a, b, c, d), std::sqrt(0.75), 1e-15);
+  const Point3 flat{1, 1, 0};
+  EXPECT_FALSE(std::isfinite(robust_circumcentre(a, b, c, flat).x));
+  EXPECT_EQ(robust_radius_edge_ratio(a, b, c, flat), HUGE_VAL);
+  EXPECT_EQ(robust_radius_edge_ratio(a, a, c, d), HUGE_VAL);
 }
