@@ -36,6 +36,8 @@ json stats_json(const RefineStats& s) {
           {"left_unsplittable", s.left_unsplittable},
           {"left_stuck", s.left_stuck},
           {"flat_split", s.flat_split},
+          {"subfacets_rescanned", s.subfacets_rescanned},
+          {"rescans", s.rescans},
           {"arcs_replaced", s.arcs_replaced},
           {"arcs_dropped", s.arcs_dropped},
           {"sharp_segments", s.sharp.sharp_segments},

@@ -91,6 +91,7 @@ public:
            ++it)
         queue_face(f, sorted(it->vertex(0)->info(), it->vertex(1)->info(), it->vertex(2)->info()));
     conform();
+    rescan_and_conform();
     st_.conform_seconds = seconds();
 
     // Phase 2: quality, on the domain's cells.
@@ -781,6 +782,32 @@ private:
       face_q_.pop_front();
       face_pending_.erase({f, face});
       if (subfacet_missing(f, face)) split_subfacet(f, face);
+    }
+  }
+
+  // The queue misses a subfacet whose split point encroached a subsegment or an arc (split
+  // instead) when no later split's cavity reaches it: queueing it again right after that split
+  // was measured to cascade (slit-1.smesh: past 23k vertices in 16 s, against 6.3k in 0.9 s).
+  // Instead, once the queue is dry, every facet's plane triangulation is scanned for missing
+  // subfacets and those are queued, for at most kRescans rounds.
+  static constexpr int kRescans = 16;
+  void rescan_and_conform() {
+    for (int round = 0; round < kRescans; ++round) {
+      std::size_t found = 0;
+      for (std::uint32_t f = 0; f < planes_.size(); ++f)
+        for (auto it = planes_[f].dt.finite_faces_begin(); it != planes_[f].dt.finite_faces_end();
+             ++it) {
+          const Face face =
+              sorted(it->vertex(0)->info(), it->vertex(1)->info(), it->vertex(2)->info());
+          if (subfacet_missing(f, face)) {
+            queue_face(f, face);
+            ++found;
+          }
+        }
+      if (found == 0) return;
+      st_.subfacets_rescanned += found;
+      ++st_.rescans;
+      conform();
     }
   }
 

@@ -66,7 +66,11 @@ struct RefineStats {
   /// Poor tetrahedra left after their circumcentre was rejected kMaxRejections times (the
   /// splits made for them did not remove them); outside the collar region, so reported.
   std::size_t left_stuck = 0;
-  std::size_t flat_split = 0;    ///< flat tetrahedra on internal facets split in the plane
+  std::size_t flat_split = 0; ///< flat tetrahedra on internal facets split in the plane
+  /// subfacets found missing by a scan of every facet after the conformity queue ran dry (split
+  /// points that encroached, and were split instead, with no later split reaching them), and the
+  /// scans that found any
+  std::size_t subfacets_rescanned = 0, rescans = 0;
   std::size_t arcs_replaced = 0; ///< arcs of split subsegments rebuilt on the halves
   std::size_t arcs_dropped = 0;  ///< arcs of split end subsegments and gates, not rebuilt
   std::size_t vertices = 0, tets = 0;
