@@ -489,28 +489,16 @@ std::size_t Delaunay::conflict_cells(const Point3& p, VertexId hint) const {
 
 std::vector<CellVertices> Delaunay::conflict_cell_list(const Point3& p, VertexId hint,
                                                        std::size_t* infinite) const {
-  check_point(p);
-  Impl& I = *impl_;
   std::vector<CellVertices> out;
-  if (infinite != nullptr) *infinite = 0;
-  if (I.dt.dimension() < 3) return out;
-  const std::uint64_t before = I.predicates;
-  const K::Point_3 q = to_cgal(p);
-  const CellHandle c = I.locate_off_vertices(q, hint);
-  if (c == CellHandle()) {
-    I.visits += I.predicates - before;
-    return out;
-  }
-  std::vector<CellHandle> cells;
-  I.dt.find_conflicts(q, c, CGAL::Emptyset_iterator(), std::back_inserter(cells));
-  I.visits += I.predicates - before;
-  for (const CellHandle& cell : cells) {
-    if (I.dt.is_infinite(cell)) {
-      if (infinite != nullptr) ++*infinite;
-    } else {
-      out.push_back(I.vertices_of(cell));
-    }
-  }
+  std::size_t n_infinite = 0;
+  for_each_conflict_cell(p, hint, [&](const CellVertices& c, bool is_infinite) {
+    if (is_infinite)
+      ++n_infinite;
+    else
+      out.push_back(c);
+    return true;
+  });
+  if (infinite != nullptr) *infinite = n_infinite;
   return out;
 }
 

@@ -270,8 +270,21 @@ TEST(Delaunay, ConflictCellVisitsAreTheConflictZoneAndStopWhenAsked) {
   auto candidates = random_points(60, 24, -0.5, 1.5);
   candidates.push_back(p[3]); // a vertex: nothing to visit
   for (const auto& c : candidates) {
+    // CGAL's find_conflicts (behind conflict_zone) is the reference.
+    const auto zone = dt.conflict_zone(c);
     std::size_t infinite = 0;
     auto expected = dt.conflict_cell_list(c, none, &infinite);
+    EXPECT_EQ(expected.size(), zone.finite_cells);
+    EXPECT_EQ(infinite, zone.infinite_cells);
+    std::vector<VertexId> seen; // finite vertices of every conflict cell, infinite ones too
+    dt.for_each_conflict_cell(c, none, [&](const CellVertices& cell, bool) {
+      for (VertexId v : cell)
+        if (v != none) seen.push_back(v);
+      return true;
+    });
+    std::sort(seen.begin(), seen.end());
+    seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+    EXPECT_EQ(seen, zone.vertices);
     for (auto& cell : expected)
       std::sort(cell.begin(), cell.end());
     std::sort(expected.begin(), expected.end());
@@ -307,7 +320,7 @@ TEST(Delaunay, ConflictCellVisitsAreTheConflictZoneAndStopWhenAsked) {
     ++n;
     return true;
   });
-  EXPECT_EQ(n, cube.conflict_cell_list({0.25, 0.5, 0.5}).size());
+  EXPECT_EQ(n, cube.conflict_zone({0.25, 0.5, 0.5}).finite_cells);
 }
 
 TEST(Delaunay, CellReferencesFindTheirCellUntilItIsDestroyed) {
