@@ -372,9 +372,8 @@ bool Delaunay::is_edge(VertexId a, VertexId b) const {
   // binary search, where CGAL's is_edge walks the whole star of a.
   // Each insertion forgets its neighbours' stars: search a star still known if there is one
   // (the smaller if both are), rather than recompute one only to compare sizes.
-  if (I.star_known[a] != I.star_known[b] ? bool(I.star_known[b])
-                                         : I.star_known[a] && I.degree(b) < I.degree(a))
-    std::swap(a, b);
+  const bool known_a = I.star_known[a], known_b = I.star_known[b];
+  if (known_b && (!known_a || I.degree(b) < I.degree(a))) std::swap(a, b);
   const auto& n = I.neighbour_ids(a);
   I.visits += 1;
   return std::binary_search(n.begin(), n.end(), b);
@@ -520,6 +519,13 @@ bool Delaunay::for_each_conflict_cell(
   // (Conflict_tester_3), so the zone is the one insert() would empty. The cells' TDS marks
   // say which were tested, and are cleared before returning.
   std::vector<CellHandle> tested{start};
+  struct ClearMarks { // also when `visit` throws: marked cells would corrupt later searches
+    std::vector<CellHandle>& cells;
+    ~ClearMarks() {
+      for (const CellHandle& c : cells)
+        c->tds_data().clear();
+    }
+  } clear_marks{tested};
   start->tds_data().mark_in_conflict();
   bool all = true;
   for (std::size_t head = 0; head < tested.size(); ++head) {
@@ -542,8 +548,6 @@ bool Delaunay::for_each_conflict_cell(
         n->tds_data().mark_on_boundary();
     }
   }
-  for (const CellHandle& c : tested)
-    c->tds_data().clear();
   I.visits += I.predicates - before;
   return all;
 }
