@@ -494,11 +494,14 @@ private:
 
   // --- quality ---------------------------------------------------------------------------------
 
-  bool poor(const CellVertices& cv, std::uint32_t tag) const {
+  // Whether cv is to be refined; its radius-edge ratio in *ratio when that was computed.
+  bool poor(const CellVertices& cv, std::uint32_t tag, double* ratio = nullptr) const {
     if (member_.on_one_facet(dt_, cv)) return false; // flat on a facet: dropped from the mesh
     const Point3 &a = dt_.point(cv[0]), &b = dt_.point(cv[1]), &c = dt_.point(cv[2]),
                  &d = dt_.point(cv[3]);
-    if (robust_radius_edge_ratio(a, b, c, d) > p_.mu) return true;
+    const double r = robust_radius_edge_ratio(a, b, c, d);
+    if (ratio != nullptr) *ratio = r;
+    if (r > p_.mu) return true;
     if (o_.max_edge > 0) {
       const Point3* q[4] = {&a, &b, &c, &d};
       for (int i = 0; i < 4; ++i)
@@ -511,9 +514,8 @@ private:
   }
 
   void consider(const CellVertices& cv, std::uint32_t tag, delaunay::Delaunay::CellRef ref = {}) {
-    if (!poor(cv, tag)) return;
-    const double r = robust_radius_edge_ratio(dt_.point(cv[0]), dt_.point(cv[1]), dt_.point(cv[2]),
-                                              dt_.point(cv[3]));
+    double r = 0;
+    if (!poor(cv, tag, &r)) return;
     tet_q_.push({std::isfinite(r) ? r : 1e300, cv, ref});
   }
 
