@@ -664,15 +664,8 @@ private:
           if (u >= seen_.size()) seen_.resize(u + 1024, 0);
           if (seen_[u] == epoch_) continue;
           seen_[u] = epoch_;
-          subsegments_at(u, at);
-          for (const auto& [sg, i] : at)
-            if (encroaches_subsegment(x, g_.segments[sg].points[i], g_.segments[sg].points[i + 1]))
-              return !(rejected = true);
-          if (u < arcs_at_.size())
-            for (std::uint32_t a : arcs_at_[u])
-              if (arc_alive_[a] && c_.arcs[a].sweep >= 2 * kMinArcSweep &&
-                  encroaches_arc(x, c_.arcs[a], kArcLens))
-                return !(rejected = true);
+          if (encroached_subsegment_at(x, u, at) || encroached_arc_at(x, u))
+            return !(rejected = true);
         }
         for (int k = 0; k < 4; ++k) {
           const Face f = sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]);
@@ -854,29 +847,38 @@ private:
     return true;
   }
 
-  // A subsegment x encroaches among those at the vertices of `zone`, as (segment, index).
+  // A subsegment at u that x encroaches, as (segment, index); `at` is scratch.
+  std::optional<std::pair<std::uint32_t, std::size_t>>
+  encroached_subsegment_at(const Point3& x, VertexId u,
+                           std::vector<std::pair<std::uint32_t, std::size_t>>& at) const {
+    subsegments_at(u, at);
+    for (const auto& [s, i] : at)
+      if (encroaches_subsegment(x, g_.segments[s].points[i], g_.segments[s].points[i + 1]))
+        return std::pair{s, i};
+    return std::nullopt;
+  }
+  // An arc ending at u whose pi/2-arc-lens holds x; arcs below 2 kMinArcSweep are not split
+  // further and protect nothing.
+  std::optional<std::uint32_t> encroached_arc_at(const Point3& x, VertexId u) const {
+    if (u >= arcs_at_.size()) return std::nullopt;
+    for (std::uint32_t a : arcs_at_[u])
+      if (arc_alive_[a] && c_.arcs[a].sweep >= 2 * kMinArcSweep &&
+          encroaches_arc(x, c_.arcs[a], kArcLens))
+        return a;
+    return std::nullopt;
+  }
+  // The same among the vertices of `zone`.
   std::optional<std::pair<std::uint32_t, std::size_t>>
   encroached_subsegment(const Point3& x, const std::vector<VertexId>& zone) const {
     std::vector<std::pair<std::uint32_t, std::size_t>> at;
-    for (VertexId u : zone) {
-      subsegments_at(u, at);
-      for (const auto& [s, i] : at)
-        if (encroaches_subsegment(x, g_.segments[s].points[i], g_.segments[s].points[i + 1]))
-          return std::pair{s, i};
-    }
+    for (VertexId u : zone)
+      if (const auto e = encroached_subsegment_at(x, u, at)) return e;
     return std::nullopt;
   }
-  // An arc x encroaches (its pi/2-arc-lens) among those ending at the vertices of `zone`; arcs
-  // below 2 kMinArcSweep are not split further and protect nothing.
   std::optional<std::uint32_t> encroached_arc(const Point3& x,
                                               const std::vector<VertexId>& zone) const {
-    for (VertexId u : zone) {
-      if (u >= arcs_at_.size()) continue;
-      for (std::uint32_t a : arcs_at_[u])
-        if (arc_alive_[a] && c_.arcs[a].sweep >= 2 * kMinArcSweep &&
-            encroaches_arc(x, c_.arcs[a], kArcLens))
-          return a;
-    }
+    for (VertexId u : zone)
+      if (const auto a = encroached_arc_at(x, u)) return a;
     return std::nullopt;
   }
 
