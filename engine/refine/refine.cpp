@@ -86,10 +86,7 @@ public:
     for (std::uint32_t s = 0; s < g_.segments.size(); ++s)
       for (std::size_t i = 0; i + 1 < g_.segments[s].vertices.size(); ++i)
         queue_segment(g_.segments[s].vertices[i], g_.segments[s].vertices[i + 1]);
-    for (std::uint32_t f = 0; f < planes_.size(); ++f)
-      for (auto it = planes_[f].dt.finite_faces_begin(); it != planes_[f].dt.finite_faces_end();
-           ++it)
-        queue_face(f, sorted(it->vertex(0)->info(), it->vertex(1)->info(), it->vertex(2)->info()));
+    for_each_plane_face([&](std::uint32_t f, const Face& face) { queue_face(f, face); });
     conform();
     rescan_and_conform();
     st_.conform_seconds = seconds();
@@ -786,19 +783,22 @@ private:
   // Instead, once the queue is dry, every facet's plane triangulation is scanned for missing
   // subfacets and those are queued, for at most kRescans rounds.
   static constexpr int kRescans = 16;
+  // Calls visit(f, face) on every triangle of every facet's plane triangulation.
+  template <class Visit> void for_each_plane_face(Visit visit) const {
+    for (std::uint32_t f = 0; f < planes_.size(); ++f)
+      for (auto it = planes_[f].dt.finite_faces_begin(); it != planes_[f].dt.finite_faces_end();
+           ++it)
+        visit(f, sorted(it->vertex(0)->info(), it->vertex(1)->info(), it->vertex(2)->info()));
+  }
   void rescan_and_conform() {
     for (int round = 0; round < kRescans; ++round) {
       std::size_t found = 0;
-      for (std::uint32_t f = 0; f < planes_.size(); ++f)
-        for (auto it = planes_[f].dt.finite_faces_begin(); it != planes_[f].dt.finite_faces_end();
-             ++it) {
-          const Face face =
-              sorted(it->vertex(0)->info(), it->vertex(1)->info(), it->vertex(2)->info());
-          if (subfacet_missing(f, face)) {
-            queue_face(f, face);
-            ++found;
-          }
+      for_each_plane_face([&](std::uint32_t f, const Face& face) {
+        if (subfacet_missing(f, face)) {
+          queue_face(f, face);
+          ++found;
         }
+      });
       if (found == 0) return;
       st_.subfacets_rescanned += found;
       ++st_.rescans;
