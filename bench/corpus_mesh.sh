@@ -4,12 +4,16 @@
 # vertices, tetrahedra, % above mu = 2, above mu, of those in the collar region, left stuck, left
 # beyond the hull, Delaunay (D1) and conformity (C1) verdicts, seconds. Not in the test suite:
 # some inputs take longer than CI allows (issue 4 note).
-# Usage: bench/corpus_mesh.sh COLLARMESH CORPUS WORKDIR
+# Usage: bench/corpus_mesh.sh COLLARMESH CORPUS WORKDIR [FILE...]   (FILEs: only those, in that order)
 set -u
 cm=$1; corpus=$2; work=$3; limit=${LIMIT:-300}
+shift 3
 mkdir -p "$work"
-for f in "$corpus"/testingdrafts/*.smesh "$corpus"/tetgen/*.poly "$corpus"/cgal/*.off "$corpus"/cgal/*.ply \
-         "$corpus"/cgal/*.stl "$corpus"/step/*.stp "$corpus"/step/*.step; do
+if [ $# -gt 0 ]; then files=("$@"); else
+  files=("$corpus"/testingdrafts/*.smesh "$corpus"/tetgen/*.poly "$corpus"/cgal/*.off "$corpus"/cgal/*.ply
+         "$corpus"/cgal/*.stl "$corpus"/step/*.stp "$corpus"/step/*.step)
+fi
+for f in "${files[@]}"; do
   [ -e "$f" ] || continue
   base=$(basename "$f")
   case "$base" in bug33638.stp|bug25169_box-openshell.stp|bug33665.step) continue ;; esac
