@@ -33,6 +33,24 @@ const char* kWeldHelp =
     "coordinates read as 32-bit floats, at least 16 float roundings of the largest coordinate)";
 
 // The options of import and PLC build every subcommand reading an input takes.
+// The seed's parameters (DESIGN.md, "Parameters"); the engine rejects an inconsistent set and
+// names the inequality that fails.
+void add_parameter_options(CLI::App* sub, collarmesh::Parameters& p) {
+  sub->add_option("--beta", p.beta, "Balance of adjacent non-end subsegments (Theorem 4.2 iii)")
+      ->capture_default_str();
+  sub->add_option("--gamma-p", p.gamma_p, "Isolation of input points (Theorem 4.2 v)")
+      ->capture_default_str();
+  sub->add_option("--gamma-e", p.gamma_e,
+                  "Isolation of points between an end and a non-end subsegment (Theorem 4.2 iv)")
+      ->capture_default_str();
+  sub->add_option("--gamma-n", p.gamma_n,
+                  "Isolation of points between non-end subsegments (Theorem 4.2 iv)")
+      ->capture_default_str();
+  sub->add_option("--phi", p.phi_deg, "Lens angle, degrees (Lemma 4.3)")->capture_default_str();
+  sub->add_option("--alpha", p.alpha_deg, "Cap angle, degrees (Definition 4.4, Claim 4.6)")
+      ->capture_default_str();
+}
+
 void add_import_options(CLI::App* sub, collarmesh::cli::InspectOptions& o, bool& merge,
                         bool& no_merge) {
   sub->add_option("--deflection", o.read.deflection,
@@ -115,18 +133,7 @@ int main(int argc, char** argv) {
                    "Vertex guard: stop (exit 7) when the groomed PLC would pass this many points")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  groom->add_option("--beta", go.params.beta, "Balance of adjacent non-end subsegments (iii)")
-      ->capture_default_str();
-  groom->add_option("--gamma-p", go.params.gamma_p, "Isolation of input points (v)")
-      ->capture_default_str();
-  groom
-      ->add_option("--gamma-e", go.params.gamma_e,
-                   "Isolation of points between an end and a non-end subsegment (iv)")
-      ->capture_default_str();
-  groom
-      ->add_option("--gamma-n", go.params.gamma_n,
-                   "Isolation of points between non-end subsegments (iv)")
-      ->capture_default_str();
+  add_parameter_options(groom, go.params);
   add_import_options(groom, go.inspect, merge, no_merge);
 
   collarmesh::cli::VerifyOptions vo;
@@ -183,6 +190,7 @@ int main(int argc, char** argv) {
                    "Vertex guard: stop (exit 7) when the mesh would pass this many vertices")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  add_parameter_options(mesh, mo.groom.params);
   add_import_options(mesh, mo.groom.inspect, merge, no_merge);
 
   try {

@@ -5,7 +5,7 @@
 #   cube with no tetrahedron above mu = 2; the box's cavity (a hole point) removed;
 # - wedge.smesh (5.7 degrees) and wedge1.smesh (1 degree): terminate, Delaunay, conforming; the
 #   tetrahedra above mu are counted, with how many verify finds in the collar region;
-# - the three output formats, and the usage errors.
+# - the three output formats, the seed's parameters, and the usage errors.
 set -u
 cm=$1; data=$2; work=$3
 mkdir -p "$work"; cd "$work" || exit 1
@@ -53,4 +53,10 @@ for f in box.node box.ele box.face wedge.vtu; do [ -s "$f" ] || { echo "FAIL: $f
 "$cm" mesh "$data/cube.off" > /dev/null 2>&1; [ $? -eq 2 ] || { echo "FAIL: mesh without -o"; fail=1; }
 "$cm" mesh "$data/cube.off" -o x.stl > /dev/null 2> ext.err; rc=$?
 [ $rc -ne 0 ] || { echo "FAIL: mesh -o x.stl succeeded"; fail=1; }
+# The seed's parameters: an inconsistent set is refused (exit 2) with the inequality named; a
+# consistent one other than the defaults meshes.
+"$cm" mesh "$data/cube.off" -o phi.mesh --phi 10 > /dev/null 2> phi.err; rc=$?
+[ $rc -eq 2 ] && grep -q "2 gamma_e sin(phi) >= 1" phi.err ||
+  { echo "FAIL: mesh --phi 10: exit $rc: $(cat phi.err)"; fail=1; }
+check cube.off cube45.mesh --beta 2.5 --gamma-n 1.8 --gamma-e 2.15 --gamma-p 2.36 --phi 45
 exit $fail
