@@ -112,6 +112,42 @@ Point3 newell_normal(const std::vector<Point3>& loop) {
 
 bool triangulate_polygon_3d(const std::vector<Point3>& loop,
                             std::vector<std::array<std::size_t, 3>>& tris) {
+  // A polygon that is planar but for the rounding of its coordinates projects to a simple
+  // polygon on its Newell plane: its constrained Delaunay triangulation there has the largest
+  // smallest angle of all its triangulations (hole filling's least area can leave slivers whose
+  // angles of hundredths of a degree the groomer then pays for: cgal/mpi.off).
+  tris.clear();
+  {
+    const Projection pr = projection_for(newell_normal(loop));
+    Cdt cdt;
+    std::vector<Cdt::Vertex_handle> vs;
+    bool simple = true;
+    try {
+      for (std::size_t i = 0; i < loop.size() && simple; ++i) {
+        const std::size_t before = cdt.number_of_vertices();
+        auto v = cdt.insert(pr(loop[i]));
+        if (cdt.number_of_vertices() == before) simple = false; // two corners project together
+        v->info() = static_cast<PointId>(i);
+        vs.push_back(v);
+      }
+      for (std::size_t i = 0; i < loop.size() && simple; ++i)
+        cdt.insert_constraint(vs[i], vs[(i + 1) % loop.size()]);
+    } catch (const std::exception&) {
+      simple = false;
+    }
+    if (simple) {
+      mark_domain(cdt, {});
+      for (auto face : cdt.finite_face_handles()) {
+        if (face->info().state != 2) continue;
+        std::array<std::size_t, 3> t{face->vertex(0)->info(), face->vertex(1)->info(),
+                                     face->vertex(2)->info()};
+        if (pr.flip) std::swap(t[1], t[2]);
+        tris.push_back(t);
+      }
+      if (tris.size() + 2 == loop.size()) return true;
+      tris.clear();
+    }
+  }
   std::vector<K::Point_3> poly;
   for (const auto& p : loop)
     poly.emplace_back(p.x, p.y, p.z);
@@ -122,7 +158,6 @@ bool triangulate_polygon_3d(const std::vector<Point3>& loop,
   std::vector<Triple> patch;
   CGAL::Polygon_mesh_processing::triangulate_hole_polyline(poly, std::back_inserter(patch));
   if (patch.size() + 2 != loop.size()) return false;
-  tris.clear();
   for (const auto& t : patch)
     tris.push_back({static_cast<std::size_t>(t.a), static_cast<std::size_t>(t.b),
                     static_cast<std::size_t>(t.c)});

@@ -28,8 +28,10 @@ std::vector<FacetTriangulation> triangulate_facets(const Plc& plc, std::vector<I
 /// for TetGen's facet hole points. Returns false if the loop encloses no area.
 bool point_inside_loop(const std::vector<Point3>& loop, const Point3& normal, Point3& inside);
 
-/// Triangulates a closed polygon in space that need not be planar (CGAL's hole filling:
-/// triangles of least area, no new points); `tris` index into `loop`. False if it cannot.
+/// Triangulates a closed polygon in space that need not be planar, with no new points: the
+/// constrained Delaunay triangulation of its projection on its Newell plane when that is a
+/// simple polygon, else CGAL's hole filling (triangles of least area); `tris` index into
+/// `loop`. False if it cannot.
 bool triangulate_polygon_3d(const std::vector<Point3>& loop,
                             std::vector<std::array<std::size_t, 3>>& tris);
 

@@ -220,3 +220,51 @@ TEST(PlcBuilder, HoleTouchingTheOuterBoundaryGetsItsHolePoint) {
   EXPECT_EQ(a.plc().facets[0].holes.size(), 1u);
   EXPECT_NEAR(importers::total_area(a.plc(), a.tri), 16 - 2, 1e-12); // the hole's area is 2
 }
+
+namespace {
+double smallest_angle_deg(const std::vector<Point3>& p,
+                          const std::vector<std::array<std::size_t, 3>>& tris) {
+  double least = 180;
+  for (const auto& t : tris)
+    for (int k = 0; k < 3; ++k) {
+      const Point3 &a = p[t[k]], &b = p[t[(k + 1) % 3]], &c = p[t[(k + 2) % 3]];
+      const Point3 u{b.x - a.x, b.y - a.y, b.z - a.z}, v{c.x - a.x, c.y - a.y, c.z - a.z};
+      const double cosine =
+          (u.x * v.x + u.y * v.y + u.z * v.z) /
+          std::sqrt((u.x * u.x + u.y * u.y + u.z * u.z) * (v.x * v.x + v.y * v.y + v.z * v.z));
+      least = std::min(least, std::acos(cosine) * 180 / M_PI);
+    }
+  return least;
+}
+} // namespace
+
+TEST(PlcBuilder, NonPlanarPolygonSplitKeepsTheLargestSmallestAngle) {
+  // Twelve corners of an ellipse (4 by 1), planar but for a lift of 1e-6 at an end of
+  // its long axis (where CGAL's hole filling, least area then, was measured to miss the best): all
+  // its triangulations have the same area, and the split is the constrained Delaunay one of the
+  // projection, whose smallest angle no other triangulation of the twelve corners beats.
+  std::vector<Point3> p;
+  for (int i = 0; i < 12; ++i)
+    p.push_back({4 * std::cos(i * M_PI / 6), std::sin(i * M_PI / 6), i == 0 ? 1e-6 : 0.0});
+  std::vector<std::array<std::size_t, 3>> tris;
+  ASSERT_TRUE(importers::triangulate_polygon_3d(p, tris));
+  ASSERT_EQ(tris.size(), 10u);
+  // The best smallest angle over all triangulations of the (convex) polygon, by dynamic
+  // programming over its diagonals: best[i][j] for the sub-polygon i..j.
+  const std::size_t n = p.size();
+  std::vector<std::vector<double>> best(n, std::vector<double>(n, 180));
+  for (std::size_t len = 2; len < n; ++len)
+    for (std::size_t i = 0; i + len < n; ++i) {
+      const std::size_t j = i + len;
+      double b = 0;
+      for (std::size_t k = i + 1; k < j; ++k)
+        b = std::max(b, std::min({best[i][k], best[k][j], smallest_angle_deg(p, {{i, k, j}})}));
+      best[i][j] = b;
+    }
+  EXPECT_NEAR(smallest_angle_deg(p, tris), best[0][n - 1], 1e-6);
+  // Every triangle faces the way the loop turns (its normal along +z).
+  for (const auto& t : tris) {
+    const Point3 &a = p[t[0]], &b = p[t[1]], &c = p[t[2]];
+    EXPECT_GT((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x), 0);
+  }
+}
