@@ -164,7 +164,6 @@ private:
   // ends for an unsplit arc): the pieces of one arc share it.
   std::vector<std::array<std::uint32_t, 2>> arc_span_;
   CollarRegion region_;
-  bool region_dirty_ = false;
   std::vector<std::int32_t> regions_;
   std::vector<double> region_max_volume_;
 
@@ -264,7 +263,6 @@ private:
     for (std::uint32_t s = 0; s < g_.segments.size(); ++s)
       pts[s] = g_.segments[s].points;
     region_ = CollarRegion::of(plc_, st_.sharp, pts);
-    region_dirty_ = false;
   }
 
   // --- where vertices are ----------------------------------------------------------------------
@@ -582,7 +580,6 @@ private:
       ++st_.left_unsplittable;
       return;
     }
-    if (region_dirty_) rebuild_region();
     // The adaptive rule: a circumcentre in the collar region that would be rejected (it
     // encroaches, or lies beyond, a protected element) leaves its tetrahedron; one that would
     // not is inserted like any other.
@@ -1024,7 +1021,7 @@ private:
       if (j >= 1 && unbalanced(j - 1)) work.push_back({ss, gs.vertices[j - 1]});
       if (unbalanced(j + 2)) work.push_back({ss, gs.vertices[j + 2]});
     }
-    region_dirty_ = true;
+    if (!first) region_.update_segment(s, g_.segments[s].points);
     return !first;
   }
 

@@ -2,16 +2,14 @@
 // collar_region.hpp). Reads the PLC; builds its own search trees; touches nothing else.
 #include "collarmesh/collar_region.hpp"
 
-#include "kd_points.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <unordered_map>
 
 namespace collarmesh {
 
 using namespace geom;
-using namespace verify_detail;
 
 // The balls' radius over |p q| (and over 2 d(p)). Measured on the corpus wedges, slits and spikes
 // (collarmesh mesh, by hand, 2026-12-14): 1 leaves 14-24% of the tetrahedra above mu = 2, 0.75
@@ -72,15 +70,96 @@ SmallAngles small_angles(const Plc& plc,
   return out;
 }
 
+// Balls by radius class: class L holds radii in [2^L, 2^(L+1)), hashed into a grid of cells of
+// side 2^(L+2) by their centres. A ball of class L that holds x has its centre within 2^(L+1)
+// of x in each coordinate: in one of the 2 x 2 x 2 cells around x. A segment's balls are
+// replaced in place when the refinement splits it (no rebuild of the others).
 struct CollarRegion::Impl {
-  // Balls by radius class: level L holds radii in [2^L, 2^(L+1)).
-  struct Level {
-    std::vector<Point3> centers;
-    std::vector<double> radii;
-    std::unique_ptr<KTree> tree; // built on first query after a change
+  struct Ball {
+    Point3 center;
+    double radius = 0;
+    int level = 0;
   };
-  std::map<int, Level> levels;
+  struct Cell {
+    int level;
+    std::int64_t i, j, k;
+    bool operator==(const Cell& o) const {
+      return level == o.level && i == o.i && j == o.j && k == o.k;
+    }
+  };
+  struct CellHash {
+    std::size_t operator()(const Cell& c) const {
+      std::uint64_t h = std::uint64_t(c.level) * 0x9E3779B97F4A7C15ull;
+      for (std::int64_t v : {c.i, c.j, c.k})
+        h = (h ^ std::uint64_t(v)) * 0x100000001B3ull + (h >> 29);
+      return std::size_t(h);
+    }
+  };
+  std::vector<Ball> balls;
+  std::unordered_map<Cell, std::vector<std::uint32_t>, CellHash> grid;
+  std::map<int, std::size_t> levels; // class -> live balls
   std::size_t count = 0;
+
+  // What updates need: the sharp flags, each segment's end points and balls, the segments at
+  // each point with the lengths of their end subsegments there.
+  std::vector<char> sharp_segment, sharp_point;
+  std::vector<std::array<PointId, 2>> ends;
+  std::vector<std::array<double, 2>> end_length; // at ends[s][0], ends[s][1]; 0: none
+  std::vector<std::vector<std::uint32_t>> at_point;
+  std::vector<Point3> points;
+  std::vector<std::vector<std::uint32_t>> segment_balls;
+  std::vector<std::int64_t> point_ball; // -1: none
+
+  static Cell cell_of(int level, const Point3& x, double side) {
+    return {level, std::int64_t(std::floor(x.x / side)), std::int64_t(std::floor(x.y / side)),
+            std::int64_t(std::floor(x.z / side))};
+  }
+  static double side_of(int level) { return std::ldexp(1.0, level + 2); }
+
+  std::int64_t add(const Point3& center, double radius) {
+    if (!(radius > 0)) return -1;
+    Ball b{center, radius, int(std::floor(std::log2(radius)))};
+    const auto id = std::uint32_t(balls.size());
+    grid[cell_of(b.level, center, side_of(b.level))].push_back(id);
+    ++levels[b.level];
+    ++count;
+    balls.push_back(b);
+    return id;
+  }
+  void remove(std::uint32_t id) {
+    const Ball& b = balls[id];
+    auto it = grid.find(cell_of(b.level, b.center, side_of(b.level)));
+    auto& ids = it->second;
+    ids.erase(std::find(ids.begin(), ids.end(), id));
+    if (ids.empty()) grid.erase(it);
+    if (--levels[b.level] == 0) levels.erase(b.level);
+    --count;
+  }
+  void set_point_ball(PointId p) {
+    if (point_ball[p] >= 0) remove(std::uint32_t(point_ball[p]));
+    point_ball[p] = -1;
+    if (!sharp_point[p]) return;
+    double d = 0;
+    for (std::uint32_t s : at_point[p])
+      for (int e = 0; e < 2; ++e)
+        if (ends[s][e] == p && end_length[s][e] > 0 && (d == 0 || end_length[s][e] < d))
+          d = end_length[s][e];
+    if (d > 0) point_ball[p] = add(points[p], 2 * kScale * d);
+  }
+  void set_segment(std::uint32_t s, const std::vector<Point3>& x) {
+    for (std::uint32_t id : segment_balls[s])
+      remove(id);
+    segment_balls[s].clear();
+    end_length[s] = {0, 0};
+    if (x.size() >= 2) {
+      end_length[s] = {dist(x[0], x[1]), dist(x[x.size() - 2], x.back())};
+      if (sharp_segment[s])
+        for (std::size_t i = 0; i + 1 < x.size(); ++i) {
+          const auto id = add(mid(x[i], x[i + 1]), kScale * dist(x[i], x[i + 1]));
+          if (id >= 0) segment_balls[s].push_back(std::uint32_t(id));
+        }
+    }
+  }
 };
 
 CollarRegion::CollarRegion() : impl_(std::make_unique<Impl>()) {}
@@ -89,24 +168,23 @@ CollarRegion::CollarRegion(CollarRegion&&) noexcept = default;
 CollarRegion& CollarRegion::operator=(CollarRegion&&) noexcept = default;
 
 void CollarRegion::add_ball(const Point3& center, double radius) {
-  if (!(radius > 0)) return;
-  auto& l = impl_->levels[int(std::floor(std::log2(radius)))];
-  l.centers.push_back(center);
-  l.radii.push_back(radius);
-  l.tree.reset();
-  ++impl_->count;
+  impl_->add(center, radius);
 }
 
 bool CollarRegion::contains(const Point3& x) const {
-  std::vector<KPoint> near;
-  for (auto& [level, l] : impl_->levels) {
-    if (!l.tree) {
-      l.tree = std::make_unique<KTree>();
-      fill(*l.tree, l.centers);
-    }
-    points_near(*l.tree, x, std::ldexp(1.0, level + 1), near);
-    for (const KPoint& k : near)
-      if (dist(x, l.centers[k.id]) <= l.radii[k.id]) return true;
+  const Impl& I = *impl_;
+  for (const auto& [level, n] : I.levels) {
+    const double side = Impl::side_of(level), reach = std::ldexp(1.0, level + 1);
+    const Impl::Cell lo = Impl::cell_of(level, sub(x, {reach, reach, reach}), side);
+    const Impl::Cell hi = Impl::cell_of(level, add(x, {reach, reach, reach}), side);
+    for (std::int64_t i = lo.i; i <= hi.i; ++i)
+      for (std::int64_t j = lo.j; j <= hi.j; ++j)
+        for (std::int64_t k = lo.k; k <= hi.k; ++k) {
+          const auto it = I.grid.find({level, i, j, k});
+          if (it == I.grid.end()) continue;
+          for (std::uint32_t id : it->second)
+            if (dist(x, I.balls[id].center) <= I.balls[id].radius) return true;
+        }
   }
   return false;
 }
@@ -118,21 +196,33 @@ std::size_t CollarRegion::balls() const {
 CollarRegion CollarRegion::of(const Plc& plc, const SmallAngles& sharp,
                               const std::vector<std::vector<Point3>>& segment_points) {
   CollarRegion r;
-  std::vector<double> d(plc.points.size(), 0);
-  for (std::uint32_t s = 0; s < plc.segments.size() && s < segment_points.size(); ++s) {
-    const auto& x = segment_points[s];
-    if (x.size() < 2) continue;
-    const Segment& sg = plc.segments[s];
-    for (auto [p, len] :
-         {std::pair{sg.a, dist(x[0], x[1])}, std::pair{sg.b, dist(x[x.size() - 2], x.back())}})
-      if (d[p] == 0 || len < d[p]) d[p] = len;
-    if (!sharp.segment[s]) continue;
-    for (std::size_t i = 0; i + 1 < x.size(); ++i)
-      r.add_ball(mid(x[i], x[i + 1]), kScale * dist(x[i], x[i + 1]));
+  Impl& I = *r.impl_;
+  I.sharp_segment = sharp.segment;
+  I.sharp_point = sharp.point;
+  I.sharp_segment.resize(plc.segments.size(), 0);
+  I.sharp_point.resize(plc.points.size(), 0);
+  I.points = plc.points;
+  I.ends.resize(plc.segments.size());
+  I.end_length.assign(plc.segments.size(), {0, 0});
+  I.at_point.assign(plc.points.size(), {});
+  I.segment_balls.assign(plc.segments.size(), {});
+  I.point_ball.assign(plc.points.size(), -1);
+  for (std::uint32_t s = 0; s < plc.segments.size(); ++s) {
+    I.ends[s] = {plc.segments[s].a, plc.segments[s].b};
+    I.at_point[plc.segments[s].a].push_back(s);
+    I.at_point[plc.segments[s].b].push_back(s);
+    if (s < segment_points.size()) I.set_segment(s, segment_points[s]);
   }
   for (PointId p = 0; p < plc.points.size(); ++p)
-    if (sharp.point[p] && d[p] > 0) r.add_ball(plc.points[p], 2 * kScale * d[p]);
+    I.set_point_ball(p);
   return r;
+}
+
+void CollarRegion::update_segment(std::uint32_t s, const std::vector<Point3>& points) {
+  Impl& I = *impl_;
+  I.set_segment(s, points);
+  I.set_point_ball(I.ends[s][0]);
+  I.set_point_ball(I.ends[s][1]);
 }
 
 } // namespace collarmesh

@@ -81,6 +81,31 @@ TEST(CollarRegion, BallsOfTheSharpSubsegmentsAndPoints) {
   EXPECT_FALSE(r.contains({2, 0, 0}));
 }
 
+// A split segment's balls are replaced in place: the region is the one built from scratch on
+// the new points, at the segment's balls and at its end points' (whose d(p) shrank).
+TEST(CollarRegion, UpdateOfASplitSegmentIsTheRegionBuiltAnew) {
+  Plc plc;
+  plc.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  plc.segments = {{0, 1, -1}, {0, 2, -1}};
+  SmallAngles sharp;
+  sharp.segment = {1, 0};
+  sharp.point = {1, 1, 0};
+  const std::vector<Point3> before = {{0, 0, 0}, {0.5, 0, 0}, {1, 0, 0}};
+  const std::vector<Point3> after = {{0, 0, 0}, {0.25, 0, 0}, {0.5, 0, 0}, {1, 0, 0}};
+  const std::vector<Point3> other = {{0, 0, 0}, {0, 1, 0}};
+  CollarRegion r = CollarRegion::of(plc, sharp, {before, other});
+  EXPECT_EQ(r.balls(), 4u);              // two subsegments, points 0 and 1
+  EXPECT_TRUE(r.contains({0, 0, 0.74})); // 1.5 d(0) = 0.75 before the split
+  r.update_segment(0, after);
+  const CollarRegion fresh = CollarRegion::of(plc, sharp, {after, other});
+  EXPECT_EQ(r.balls(), fresh.balls());
+  for (double z = 0; z < 1; z += 1.0 / 64)
+    for (double x = -0.5; x < 1.5; x += 1.0 / 64)
+      ASSERT_EQ(r.contains({x, 0.1, z}), fresh.contains({x, 0.1, z})) << x << " " << z;
+  EXPECT_FALSE(r.contains({0, 0, 0.74})); // 1.5 d(0) = 0.375 now
+  EXPECT_TRUE(r.contains({0, 0, 0.37}));
+}
+
 TEST(Refine, CubeIsDelaunayConformingAndHasNoPoorTetrahedron) {
   Refined r;
   refine_soup(r, test::cube_triangles());

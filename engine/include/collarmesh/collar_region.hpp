@@ -41,7 +41,7 @@ SmallAngles small_angles(const Plc& plc,
                          const std::vector<std::vector<std::array<PointId, 3>>>& facet_triangles,
                          double below_deg = 90);
 
-/// A union of balls, searched by radius class (one Kd_tree per power of two of the radius), so
+/// A union of balls, searched by radius class (a hash grid per power of two of the radius), so
 /// that a query looks only at balls of its own scale around it.
 class CollarRegion {
 public:
@@ -55,6 +55,12 @@ public:
   static CollarRegion of(const Plc& plc, const SmallAngles& sharp,
                          const std::vector<std::vector<Point3>>& segment_points);
 
+  /// After segment s (of the PLC `of` was given) has the vertices `points`, as in `of`: its balls
+  /// and those of its two end points are replaced, the rest kept. The same region as `of` on
+  /// the new points.
+  void update_segment(std::uint32_t s, const std::vector<Point3>& points);
+
+  /// A ball of its own (tests).
   void add_ball(const Point3& center, double radius);
   /// Whether x lies in one of the balls (closed).
   bool contains(const Point3& x) const;
