@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace collarmesh {
@@ -35,9 +36,6 @@ std::string str(const Point3& p) {
 }
 K::Point_3 kp(const Point3& p) {
   return {p.x, p.y, p.z};
-}
-double area(const Point3& a, const Point3& b, const Point3& c) {
-  return norm(cross(sub(b, a), sub(c, a))) / 2;
 }
 
 // Distance from x to the closed segment ab.
@@ -130,27 +128,90 @@ CGAL::Bbox_3 bbox_of(std::initializer_list<Point3> pts, double grow) {
           b.xmax() + grow, b.ymax() + grow, b.zmax() + grow};
 }
 
+constexpr std::uint32_t no_tet = std::numeric_limits<std::uint32_t>::max();
+
+// A point in a facet's plane, and the frame that takes points there.
+struct Flat {
+  double u, v;
+};
+struct FacetFrame {
+  Point3 o{0, 0, 0}, n{0, 0, 1}, e1{1, 0, 0}, e2{0, 1, 0};
+  FacetFrame() = default;
+  FacetFrame(const Point3& origin, const Point3& normal) : o(origin), n(unit(normal)) {
+    e1 = unit(cross(n, Point3{1, 0, 0}));
+    if (norm(e1) < 0.5) e1 = unit(cross(n, Point3{0, 1, 0}));
+    e2 = cross(n, e1);
+  }
+  double height(const Point3& x) const { return dot(sub(x, o), n); }
+  Flat flat(const Point3& x) const { return {dot(sub(x, o), e1), dot(sub(x, o), e2)}; }
+};
+double signed_area(const std::array<Flat, 3>& t) {
+  return ((t[1].u - t[0].u) * (t[2].v - t[0].v) - (t[1].v - t[0].v) * (t[2].u - t[0].u)) / 2;
+}
+// The area of the intersection of two counter-clockwise triangles: the first clipped by the
+// half-planes of the second's edges (Sutherland and Hodgman).
+double overlap_area(const std::array<Flat, 3>& a, const std::array<Flat, 3>& b) {
+  std::vector<Flat> poly(a.begin(), a.end()), next;
+  for (int k = 0; k < 3 && !poly.empty(); ++k) {
+    const Flat p = b[k], q = b[(k + 1) % 3];
+    auto side = [&](const Flat& x) {
+      return (q.u - p.u) * (x.v - p.v) - (q.v - p.v) * (x.u - p.u);
+    };
+    next.clear();
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Flat& x = poly[i];
+      const Flat& y = poly[(i + 1) % poly.size()];
+      const double sx = side(x), sy = side(y);
+      if (sx >= 0) next.push_back(x);
+      if ((sx >= 0) != (sy >= 0)) {
+        const double t = sx / (sx - sy);
+        next.push_back({x.u + t * (y.u - x.u), x.v + t * (y.v - x.v)});
+      }
+    }
+    poly.swap(next);
+  }
+  double s = 0;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Flat& x = poly[i];
+    const Flat& y = poly[(i + 1) % poly.size()];
+    s += x.u * y.v - x.v * y.u;
+  }
+  return poly.size() < 3 ? 0 : s / 2;
+}
+
 void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, const Plc& plc,
                       const std::vector<std::vector<std::array<PointId, 3>>>& tri,
                       const TetMesh& mesh, double tol, double max_error, ConformityVerdict& v) {
   const auto& P = mesh.points;
-  // The mesh's faces and edges, each once.
+  // The mesh's faces, each once with the (one or two) tetrahedra on it, and its edges.
   std::vector<std::array<std::uint32_t, 3>> faces;
+  std::vector<std::array<std::uint32_t, 2>> face_tets;
   std::vector<std::array<std::uint32_t, 2>> edges;
-  faces.reserve(4 * mesh.tets.size());
-  edges.reserve(6 * mesh.tets.size());
-  for (const auto& t : mesh.tets) {
-    for (int k = 0; k < 4; ++k) {
-      std::array<std::uint32_t, 3> f{t[(k + 1) % 4], t[(k + 2) % 4], t[(k + 3) % 4]};
-      std::sort(f.begin(), f.end());
-      faces.push_back(f);
+  {
+    std::vector<std::pair<std::array<std::uint32_t, 3>, std::uint32_t>> all;
+    all.reserve(4 * mesh.tets.size());
+    edges.reserve(6 * mesh.tets.size());
+    for (std::uint32_t i = 0; i < mesh.tets.size(); ++i) {
+      const auto& t = mesh.tets[i];
+      for (int k = 0; k < 4; ++k) {
+        std::array<std::uint32_t, 3> f{t[(k + 1) % 4], t[(k + 2) % 4], t[(k + 3) % 4]};
+        std::sort(f.begin(), f.end());
+        all.push_back({f, i});
+      }
+      for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b)
+          edges.push_back({std::min(t[a], t[b]), std::max(t[a], t[b])});
     }
-    for (int a = 0; a < 4; ++a)
-      for (int b = a + 1; b < 4; ++b)
-        edges.push_back({std::min(t[a], t[b]), std::max(t[a], t[b])});
+    std::sort(all.begin(), all.end());
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      if (!faces.empty() && faces.back() == all[i].first) {
+        face_tets.back()[1] = all[i].second;
+        continue;
+      }
+      faces.push_back(all[i].first);
+      face_tets.push_back({all[i].second, no_tet});
+    }
   }
-  std::sort(faces.begin(), faces.end());
-  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
 
@@ -158,33 +219,65 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
   v.facets = plc.facets.size();
   std::vector<double> covered(plc.facets.size(), 0), facet_area(plc.facets.size(), 0);
   std::vector<Box> facet_boxes, face_boxes;
+  // A facet is planar within the importer's coplanar tolerance, not exactly (polygons merged as
+  // coplanar, coordinates read as floats): a point lies on it when it is within the facet's own
+  // thickness of its plane (twice its corners' largest distance from that plane, for the points
+  // refinement placed on planes of its triangles) or within `tol`, whichever is larger. Areas
+  // are measured in the facet's plane: a mesh face counts with its part inside the facet.
+  std::vector<double> facet_tol(plc.facets.size(), tol);
+  std::vector<FacetFrame> frame(plc.facets.size());
+  std::vector<std::vector<std::array<Flat, 3>>> flat_tri(plc.facets.size());
   for (std::uint32_t f = 0; f < plc.facets.size(); ++f) {
     CGAL::Bbox_3 b;
+    if (tri[f].empty()) continue;
+    frame[f] = FacetFrame(plc.points[tri[f][0][0]], plc.facets[f].normal);
+    double thick = 0;
+    for (const auto& t : tri[f])
+      for (PointId c : t)
+        thick = std::max(thick, std::fabs(frame[f].height(plc.points[c])));
+    facet_tol[f] = std::max(tol, 2 * thick);
     for (const auto& t : tri[f]) {
       const Point3 &a = plc.points[t[0]], &bb = plc.points[t[1]], &c = plc.points[t[2]];
-      facet_area[f] += area(a, bb, c);
-      b += bbox_of({a, bb, c}, tol);
+      std::array<Flat, 3> ft{frame[f].flat(a), frame[f].flat(bb), frame[f].flat(c)};
+      if (signed_area(ft) < 0) std::swap(ft[1], ft[2]);
+      facet_area[f] += signed_area(ft);
+      flat_tri[f].push_back(ft);
+      b += bbox_of({a, bb, c}, facet_tol[f]);
     }
-    if (!tri[f].empty()) facet_boxes.emplace_back(b, f);
+    facet_boxes.emplace_back(b, f);
   }
   for (std::uint32_t i = 0; i < faces.size(); ++i)
     face_boxes.emplace_back(bbox_of({P[faces[i][0]], P[faces[i][1]], P[faces[i][2]]}, tol), i);
   auto on_facet = [&](const Box& face_box, const Box& facet_box) {
     const auto& fc = faces[face_box.info()];
     const std::uint32_t f = facet_box.info();
-    const Facet& facet = plc.facets[f];
-    const Point3& o = plc.points[tri[f][0][0]];
-    const Point3 n{facet.normal.x, facet.normal.y, facet.normal.z};
+    const FacetFrame& fr = frame[f];
     for (int k = 0; k < 3; ++k)
-      if (std::fabs(dot(sub(P[fc[k]], o), n)) > tol) return;
-    const Point3 g{(P[fc[0]].x + P[fc[1]].x + P[fc[2]].x) / 3,
-                   (P[fc[0]].y + P[fc[1]].y + P[fc[2]].y) / 3,
-                   (P[fc[0]].z + P[fc[1]].z + P[fc[2]].z) / 3};
-    for (const auto& t : tri[f])
-      if (inside_triangle(g, plc.points[t[0]], plc.points[t[1]], plc.points[t[2]])) {
-        covered[f] += area(P[fc[0]], P[fc[1]], P[fc[2]]);
-        return;
-      }
+      if (std::fabs(fr.height(P[fc[k]])) > facet_tol[f]) return;
+    // A facet planar only within its thickness can carry a layer of slivers as thin (their
+    // corners on it at slightly different heights): a face counts when a tetrahedron on it is
+    // not such a sliver, so that the layer counts once, at its face toward the domain.
+    auto sliver = [&](std::uint32_t t) {
+      for (std::uint32_t c : mesh.tets[t])
+        if (std::fabs(fr.height(P[c])) > facet_tol[f]) return false;
+      return true;
+    };
+    const auto& ft = face_tets[face_box.info()];
+    if (sliver(ft[0]) && (ft[1] == no_tet || sliver(ft[1]))) return;
+    std::array<Flat, 3> face{fr.flat(P[fc[0]]), fr.flat(P[fc[1]]), fr.flat(P[fc[2]])};
+    if (signed_area(face) < 0) std::swap(face[1], face[2]);
+    auto lo = [](const std::array<Flat, 3>& t, auto c) {
+      return std::min({c(t[0]), c(t[1]), c(t[2])});
+    };
+    auto hi = [](const std::array<Flat, 3>& t, auto c) {
+      return std::max({c(t[0]), c(t[1]), c(t[2])});
+    };
+    auto u = [](const Flat& x) { return x.u; };
+    auto w = [](const Flat& x) { return x.v; };
+    for (const auto& t : flat_tri[f])
+      if (lo(t, u) <= hi(face, u) && lo(face, u) <= hi(t, u) && lo(t, w) <= hi(face, w) &&
+          lo(face, w) <= hi(t, w))
+        covered[f] += overlap_area(face, t);
   };
   CGAL::box_intersection_d(face_boxes.begin(), face_boxes.end(), facet_boxes.begin(),
                            facet_boxes.end(), on_facet);

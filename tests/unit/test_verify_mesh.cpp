@@ -132,6 +132,37 @@ TEST(VerifyMesh, FacetsOutsideTheMeshedVolumeDoNotFail) {
   EXPECT_EQ(v.conformity.facets_outside, 6u);
 }
 
+// A facet planar only within the importer's tolerance: a quadrilateral whose corner q2 sits
+// 1e-7 below the plane of the other three, on a pyramid. Its corners are off its plane by more
+// than verify's own tolerance but within the facet's thickness, so the faces on it count; a
+// sliver between its two triangulations (both then in the mesh) counts once, at its face
+// toward the domain.
+TEST(VerifyMesh, FacetPlanarWithinItsThicknessIsCoveredOnce) {
+  const double dent = 1e-7;
+  const std::vector<Point3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, -dent}, {0, 1, 0}, {0.5, 0.5, -1}};
+  importers::BuildOptions o;
+  o.coplanar_tolerance = 1e-6;
+  const auto a = analyze(soup_of(p, {{0, 1, 2, 3}, {1, 0, 4}, {2, 1, 4}, {3, 2, 4}, {0, 3, 4}}), o);
+  ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  ASSERT_EQ(a.plc().facets.size(), 5u);
+  TetMesh m;
+  m.points = a.plc().points;
+  auto id = [&](const Point3& x) {
+    return std::uint32_t(std::find(m.points.begin(), m.points.end(), x) - m.points.begin());
+  };
+  const std::uint32_t q0 = id(p[0]), q1 = id(p[1]), q2 = id(p[2]), q3 = id(p[3]), apex = id(p[4]);
+  // Below the diagonal q0 q2 (the lower of the two: q2 is dented down).
+  m.tets = {{q0, q1, q2, apex}, {q0, q2, q3, apex}};
+  auto v = check_mesh(a.plc(), triangles_of(a), m);
+  EXPECT_TRUE(v.conformity.holds) << v.summary();
+  EXPECT_LE(v.conformity.worst_facet_error, 1e-12) << v.conformity.worst_facet;
+  // The sliver between the diagonals: the top is now the triangles on q1 q3.
+  m.tets.push_back({q0, q1, q2, q3});
+  v = check_mesh(a.plc(), triangles_of(a), m);
+  EXPECT_TRUE(v.conformity.holds) << v.summary();
+  EXPECT_LE(v.conformity.worst_facet_error, 1e-12) << v.conformity.worst_facet;
+}
+
 TEST(VerifyMesh, DelaunayCountMatchesTheBruteForce) {
   // A random cloud: CGAL's Delaunay tetrahedralization is Delaunay, by the check and by the
   // brute force.
