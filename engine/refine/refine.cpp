@@ -398,17 +398,21 @@ private:
     std::vector<VertexId> around = zone;
     around.push_back(v);
     std::sort(around.begin(), around.end());
-    queue_around(v, nullptr);
+    // A free vertex changes no facet's plane triangulation, and improve() inserts one only when
+    // no face on a facet lies between two of its conflict cells (those are split instead): it
+    // removes no subfacet, and only subsegments are queued around it.
+    const bool facets = info.kind != VertexKind::free;
+    queue_around(v, nullptr, facets);
     for (VertexId u : zone)
-      queue_around(u, &around);
+      queue_around(u, &around, facets);
     if (quality_) tag_star(v);
     progress();
     return v;
   }
 
   // Queues the subsegments and subfacets at u whose corners are all in `among` (sorted), or all
-  // of them when `among` is null.
-  void queue_around(VertexId u, const std::vector<VertexId>* among) {
+  // of them when `among` is null; the subsegments only when `facets` is false.
+  void queue_around(VertexId u, const std::vector<VertexId>* among, bool facets = true) {
     auto in = [&](VertexId w) {
       return !among || std::binary_search(among->begin(), among->end(), w);
     };
@@ -417,6 +421,7 @@ private:
     for (const auto& [s, i] : at)
       if (in(g_.segments[s].vertices[i]) && in(g_.segments[s].vertices[i + 1]))
         queue_segment(g_.segments[s].vertices[i], g_.segments[s].vertices[i + 1]);
+    if (!facets) return;
     for (std::uint32_t f : member_.facets_of(dt_.info(u))) {
       const FacetPlane& fp = planes_[f];
       const auto h = fp.handle.find(u);
