@@ -7,9 +7,14 @@
 //     the exact in-sphere predicate (Epick's side_of_bounded_sphere). Cospherical vertices are
 //     allowed (on the sphere is not inside). Flat tetrahedra (exactly coplanar corners) are
 //     counted apart and fail the verdict.
-// (b) Conformity: the mesh faces lying on each input facet (corners within `on_tolerance` of its
-//     plane, centroid inside it) cover its area, and the mesh edges lying on each input segment
-//     cover its length, to a relative error of at most `max_relative_error`.
+// (b) Conformity: the mesh faces lying on each input facet cover its area, and the mesh edges
+//     lying on each input segment cover its length, to a relative error of at most
+//     `max_relative_error`. A face lies on a facet when its corners are within the facet's
+//     thickness of its plane (a facet is planar within the importer's coplanar tolerance: twice
+//     its corners' largest distance from the plane, or `on_tolerance` if larger); it counts with
+//     the area of its part inside the facet, measured in the facet's plane, and not when every
+//     tetrahedron on it lies within that thickness too (a layer of slivers between two
+//     triangulations of a facet that is not exactly planar counts once, at its domain side).
 // (c) Quality: radius-edge ratio (circumradius over shortest edge) histogram, count and fraction
 //     above mu, dihedral angle range, the worst tetrahedron; and how many tetrahedra above mu
 //     lie in the collar region (collar_region.hpp: its circumcentre near a sharp segment or
