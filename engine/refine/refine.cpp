@@ -1014,6 +1014,7 @@ private:
         if (first) return false;
         continue;
       }
+      region_.split_subsegment(ss, j, gs.points);
       if (!first) ++st_.regroom_splits;
       first = false;
 
@@ -1026,7 +1027,6 @@ private:
       if (j >= 1 && unbalanced(j - 1)) work.push_back({ss, gs.vertices[j - 1]});
       if (unbalanced(j + 2)) work.push_back({ss, gs.vertices[j + 2]});
     }
-    if (!first) region_.update_segment(s, g_.segments[s].points);
     return !first;
   }
 

@@ -107,8 +107,8 @@ struct CollarRegion::Impl {
   std::vector<std::array<double, 2>> end_length; // at ends[s][0], ends[s][1]; 0: none
   std::vector<std::vector<std::uint32_t>> at_point;
   std::vector<Point3> points;
-  std::vector<std::vector<std::uint32_t>> segment_balls;
-  std::vector<std::int64_t> point_ball; // -1: none
+  std::vector<std::vector<std::int64_t>> segment_balls; // per subsegment of a sharp one; -1: none
+  std::vector<std::int64_t> point_ball;                 // -1: none
 
   static Cell cell_of(int level, const Point3& x, double side) {
     return {level, std::int64_t(std::floor(x.x / side)), std::int64_t(std::floor(x.y / side)),
@@ -147,18 +147,18 @@ struct CollarRegion::Impl {
     if (d > 0) point_ball[p] = add(points[p], 2 * kScale * d);
   }
   void set_segment(std::uint32_t s, const std::vector<Point3>& x) {
-    for (std::uint32_t id : segment_balls[s])
-      remove(id);
+    for (std::int64_t id : segment_balls[s])
+      if (id >= 0) remove(std::uint32_t(id));
     segment_balls[s].clear();
     end_length[s] = {0, 0};
-    if (x.size() >= 2) {
-      end_length[s] = {dist(x[0], x[1]), dist(x[x.size() - 2], x.back())};
-      if (sharp_segment[s])
-        for (std::size_t i = 0; i + 1 < x.size(); ++i) {
-          const auto id = add(mid(x[i], x[i + 1]), kScale * dist(x[i], x[i + 1]));
-          if (id >= 0) segment_balls[s].push_back(std::uint32_t(id));
-        }
-    }
+    if (x.size() < 2) return;
+    end_length[s] = {dist(x[0], x[1]), dist(x[x.size() - 2], x.back())};
+    if (sharp_segment[s])
+      for (std::size_t i = 0; i + 1 < x.size(); ++i)
+        segment_balls[s].push_back(subsegment_ball(x, i));
+  }
+  std::int64_t subsegment_ball(const std::vector<Point3>& x, std::size_t i) {
+    return add(mid(x[i], x[i + 1]), kScale * dist(x[i], x[i + 1]));
   }
 };
 
@@ -216,6 +216,26 @@ CollarRegion CollarRegion::of(const Plc& plc, const SmallAngles& sharp,
   for (PointId p = 0; p < plc.points.size(); ++p)
     I.set_point_ball(p);
   return r;
+}
+
+void CollarRegion::split_subsegment(std::uint32_t s, std::size_t i,
+                                    const std::vector<Point3>& points) {
+  Impl& I = *impl_;
+  if (I.sharp_segment[s]) {
+    auto& ids = I.segment_balls[s];
+    if (ids[i] >= 0) I.remove(std::uint32_t(ids[i]));
+    ids[i] = I.subsegment_ball(points, i);
+    ids.insert(ids.begin() + long(i) + 1, I.subsegment_ball(points, i + 1));
+  }
+  // An end subsegment split: the end point's ball shrinks with it.
+  if (i == 0) {
+    I.end_length[s][0] = dist(points[0], points[1]);
+    I.set_point_ball(I.ends[s][0]);
+  }
+  if (i + 3 == points.size()) {
+    I.end_length[s][1] = dist(points[points.size() - 2], points.back());
+    I.set_point_ball(I.ends[s][1]);
+  }
 }
 
 void CollarRegion::update_segment(std::uint32_t s, const std::vector<Point3>& points) {

@@ -104,6 +104,16 @@ TEST(CollarRegion, UpdateOfASplitSegmentIsTheRegionBuiltAnew) {
       ASSERT_EQ(r.contains({x, 0.1, z}), fresh.contains({x, 0.1, z})) << x << " " << z;
   EXPECT_FALSE(r.contains({0, 0, 0.74})); // 1.5 d(0) = 0.375 now
   EXPECT_TRUE(r.contains({0, 0, 0.37}));
+  // The same split told as one subsegment's, then the last subsegment split too.
+  CollarRegion q = CollarRegion::of(plc, sharp, {before, other});
+  q.split_subsegment(0, 0, after);
+  const std::vector<Point3> last = {{0, 0, 0}, {0.25, 0, 0}, {0.5, 0, 0}, {0.75, 0, 0}, {1, 0, 0}};
+  q.split_subsegment(0, 2, last);
+  const CollarRegion fresh2 = CollarRegion::of(plc, sharp, {last, other});
+  EXPECT_EQ(q.balls(), fresh2.balls());
+  for (double z = 0; z < 1; z += 1.0 / 64)
+    for (double x = -0.5; x < 1.5; x += 1.0 / 64)
+      ASSERT_EQ(q.contains({x, 0.1, z}), fresh2.contains({x, 0.1, z})) << x << " " << z;
 }
 
 TEST(Refine, CubeIsDelaunayConformingAndHasNoPoorTetrahedron) {

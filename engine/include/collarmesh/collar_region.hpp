@@ -59,6 +59,10 @@ public:
   /// and those of its two end points are replaced, the rest kept. The same region as `of` on
   /// the new points.
   void update_segment(std::uint32_t s, const std::vector<Point3>& points);
+  /// After subsegment i of segment s was split at `points[i + 1]` (its halves are now i and
+  /// i + 1 of `points`): the same as update_segment, in time independent of the segment's
+  /// length.
+  void split_subsegment(std::uint32_t s, std::size_t i, const std::vector<Point3>& points);
 
   /// A ball of its own (tests).
   void add_ball(const Point3& center, double radius);
