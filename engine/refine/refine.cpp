@@ -249,10 +249,17 @@ private:
       add_to_planes(v);
   }
 
-  void add_to_planes(VertexId v) {
+  // Inserts vertex v in the plane triangulations of its facets; the walk starts at `near` (a
+  // vertex near v, when it is in that plane too): CGAL's default start walks across the plane.
+  void add_to_planes(VertexId v, VertexId near = delaunay::none) {
     for (std::uint32_t f : member_.facets_of(dt_.info(v))) {
       FacetPlane& fp = planes_[f];
-      const auto h = fp.dt.insert(fp.flat(dt_.point(v)));
+      Dt2::Face_handle start;
+      if (near != delaunay::none) {
+        const auto it = fp.handle.find(near);
+        if (it != fp.handle.end()) start = it->second->face();
+      }
+      const auto h = fp.dt.insert(fp.flat(dt_.point(v)), start);
       h->info() = v;
       fp.handle[v] = h;
     }
@@ -390,7 +397,7 @@ private:
     // The cavity's vertices: all on its boundary (it is star-shaped from v), so v's neighbours.
     const auto zone = dt_.neighbours(v);
     grow_vertex_maps();
-    add_to_planes(v);
+    add_to_planes(v, hint);
     // A subfacet or subsegment the insertion removed had all its corners on the cavity's
     // boundary; new subfacets and subsegments have v as a corner (all of them: v's neighbours
     // in a facet's plane triangulation need not be in the cavity when the facet is not yet
