@@ -274,9 +274,9 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
     };
     auto u = [](const Flat& x) { return x.u; };
     auto w = [](const Flat& x) { return x.v; };
+    const double u0 = lo(face, u), u1 = hi(face, u), w0 = lo(face, w), w1 = hi(face, w);
     for (const auto& t : flat_tri[f])
-      if (lo(t, u) <= hi(face, u) && lo(face, u) <= hi(t, u) && lo(t, w) <= hi(face, w) &&
-          lo(face, w) <= hi(t, w))
+      if (lo(t, u) <= u1 && u0 <= hi(t, u) && lo(t, w) <= w1 && w0 <= hi(t, w))
         covered[f] += overlap_area(face, t);
   };
   CGAL::box_intersection_d(face_boxes.begin(), face_boxes.end(), facet_boxes.begin(),
