@@ -245,8 +245,20 @@ private:
       if (norm(fp.e1) < 0.5) fp.e1 = unit(cross(n, Point3{0, 1, 0}));
       fp.e2 = unit(cross(n, fp.e1));
     }
+    // Each plane's walk starts at the vertex inserted there before (vertex ids run along the
+    // segments and collar points): from CGAL's default start it crossed the plane every time
+    // (anchor.off: 41% of the time by perf). The triangulation does not depend on the start.
+    std::vector<VertexId> last(plc_.facets.size(), delaunay::none);
     for (VertexId v = 0; v < dt_.size(); ++v)
-      add_to_planes(v);
+      for (std::uint32_t f : member_.facets_of(dt_.info(v))) {
+        FacetPlane& fp = planes_[f];
+        const auto h = fp.dt.insert(fp.flat(dt_.point(v)), last[f] == delaunay::none
+                                                               ? Dt2::Face_handle()
+                                                               : fp.handle[last[f]]->face());
+        h->info() = v;
+        fp.handle[v] = h;
+        last[f] = v;
+      }
   }
 
   // Inserts vertex v in the plane triangulations of its facets; the walk starts at `near` (a
