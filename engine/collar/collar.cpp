@@ -64,6 +64,7 @@ public:
         point_arcs(f, p, ends);
       isolated_points(f);
     }
+    insert_all();
   }
 
 private:
@@ -74,16 +75,32 @@ private:
   double alpha_;
   std::map<PointId, std::vector<std::uint32_t>> gate_ends_; // per input point, in this facet
 
-  std::uint32_t add_point(const Point3& x, std::uint32_t facet, delaunay::VertexId hint) {
-    const auto ins =
-        g_.dt.insert(x, {delaunay::VertexKind::collar_point, std::int32_t(facet), 0}, hint);
-    if (!ins.inserted)
-      throw std::logic_error("collar: a collar point of facet " + std::to_string(facet) +
-                             " is already a vertex");
+  // A collar point; its vertex comes when all are known (insert_all), so that they go into the
+  // triangulation in spatial order: one by one, along the segments, each insertion's cavity
+  // crossed the long cells over the facets (anchor.off: a million collar points, 37% of the time
+  // by perf). The triangulation and the ids are the same either way.
+  std::uint32_t add_point(const Point3& x, std::uint32_t facet) {
     c_.points.push_back(x);
     c_.point_facet.push_back(facet);
-    c_.point_vertex.push_back(ins.id);
+    c_.point_vertex.push_back(delaunay::none);
     return std::uint32_t(c_.points.size() - 1);
+  }
+
+  void insert_all() {
+    const std::size_t before = g_.dt.size();
+    std::vector<delaunay::VertexInfo> infos;
+    infos.reserve(c_.points.size());
+    for (std::uint32_t f : c_.point_facet)
+      infos.push_back({delaunay::VertexKind::collar_point, std::int32_t(f), 0});
+    const auto ids = g_.dt.insert_many(c_.points, infos);
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      // New vertices are numbered in the order of first occurrence: any other id is a collar
+      // point that was a vertex already, or another collar point.
+      if (ids[i] != before + i)
+        throw std::logic_error("collar: a collar point of facet " +
+                               std::to_string(c_.point_facet[i]) + " is already a vertex");
+      c_.point_vertex[i] = ids[i];
+    }
   }
 
   // An arc of the circle (center, radius) in facet f's plane, from point `from` to point `to`,
@@ -128,8 +145,8 @@ private:
       auto cp = cap_points(x[i], x[i + 1], u, alpha_);
       for (auto& q : cp)
         q = off_diametral_ball(q, x[i], x[i + 1]);
-      near[i] = add_point(cp[0], f, gs.vertices[i]);
-      far[i] = add_point(cp[1], f, gs.vertices[i + 1]);
+      near[i] = add_point(cp[0], f);
+      far[i] = add_point(cp[1], f);
       const double r = norm(sub(x[i + 1], x[i])) / 2;
       add_arc(ArcKind::cap, f, std::int32_t(s), std::int32_t(i), -1, mid(x[i], x[i + 1]), r,
               near[i], far[i], add(mid(x[i], x[i + 1]), mul(r, u)));
@@ -149,18 +166,17 @@ private:
     }
     // Gates at x_1 (towards a) and x_{k-1} (towards b).
     const Segment& sg = plc_.segments[s];
-    gate(f, s, 1, sg.a, x[0], x[1], x[2], near[1], u, gs.vertices[1]);
-    gate(f, s, k - 1, sg.b, x[k], x[k - 1], x[k - 2], far[k - 2], u, gs.vertices[k - 1]);
+    gate(f, s, 1, sg.a, x[0], x[1], x[2], near[1], u);
+    gate(f, s, k - 1, sg.b, x[k], x[k - 1], x[k - 2], far[k - 2], u);
   }
 
   // The gate arc of q (point index i of segment s), next to input point p at `pa`, with `next`
   // the other end of q's non-end subsegment and `cap` that subsegment's cap point near q.
   void gate(std::uint32_t f, std::uint32_t s, std::size_t i, PointId p, const Point3& pa,
-            const Point3& q, const Point3& next, std::uint32_t cap, const Point3& u,
-            delaunay::VertexId hint) {
+            const Point3& q, const Point3& next, std::uint32_t cap, const Point3& u) {
     const Circle gc = gate_circle(q, next, alpha_);
     const double d = g_.d[p];
-    const std::uint32_t end = add_point(gate_end(pa, d, q, gc.radius, u), f, hint);
+    const std::uint32_t end = add_point(gate_end(pa, d, q, gc.radius, u), f);
     add_arc(ArcKind::gate, f, std::int32_t(s), std::int32_t(i), std::int32_t(p), q, gc.radius, cap,
             end, add(q, mul(gc.radius, u)));
     c_.arcs.back().closing = {pa, q};
@@ -198,7 +214,7 @@ private:
     std::uint32_t start = from;
     for (int k = 1; k <= pieces; ++k) {
       const double t = t0 + sweep * k / pieces;
-      const std::uint32_t end = k == pieces ? to : add_point(on(t), f, g_.point_vertex[p]);
+      const std::uint32_t end = k == pieces ? to : add_point(on(t), f);
       add_arc(ArcKind::point, f, -1, -1, std::int32_t(p), o, d, start, end,
               on(t0 + sweep * (k - 0.5) / pieces));
       c_.arcs.back().closing = {o};
@@ -240,7 +256,7 @@ private:
       if (norm(e1) < 0.5) e1 = unit(cross(n, Point3{0, 1, 0}));
       const Point3 e2 = unit(cross(n, e1));
       const Point3& o = plc_.points[p];
-      const std::uint32_t first = add_point(add(o, mul(g_.d[p], e1)), f, g_.point_vertex[p]);
+      const std::uint32_t first = add_point(add(o, mul(g_.d[p], e1)), f);
       cut_circle(f, p, e1, e2, 0, kTwoPi, first, first);
     }
   }
