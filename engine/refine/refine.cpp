@@ -21,6 +21,7 @@
 #include <queue>
 #include <set>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace collarmesh {
 
@@ -52,6 +53,15 @@ Face sorted(VertexId a, VertexId b, VertexId c) {
   std::sort(f.begin(), f.end());
   return f;
 }
+
+struct FaceHash {
+  std::size_t operator()(const Face& f) const {
+    std::uint64_t h = f[0];
+    h = h * 0x9E3779B97F4A7C15ull + f[1];
+    h = h * 0x9E3779B97F4A7C15ull + f[2];
+    return std::size_t(h ^ (h >> 29));
+  }
+};
 
 // One facet's vertices in its plane: the 2D Delaunay triangulation whose triangles inside the
 // facet are its subfacets.
@@ -188,7 +198,9 @@ private:
   // Scratch of improve()'s search in the collar region: vertices met (by epoch), faces on facets.
   std::vector<std::uint32_t> seen_;
   std::uint32_t epoch_ = 0;
-  std::vector<Face> facet_faces_;
+  // A set: zones in the collar region reach tens of thousands of cells (anchor.off), where a
+  // list's search took half of the time by perf.
+  std::unordered_set<Face, FaceHash> facet_faces_;
 
   double seconds() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -688,10 +700,10 @@ private:
         for (int k = 0; k < 4; ++k) {
           const Face f = sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]);
           if (member_.facet_of_face(dt_, f[0], f[1], f[2]) < 0 || on_one_segment(f)) continue;
-          if (std::find(facet_faces_.begin(), facet_faces_.end(), f) != facet_faces_.end() ||
+          if (facet_faces_.count(f) ||
               encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2])))
             return !(rejected = true);
-          facet_faces_.push_back(f);
+          facet_faces_.insert(f);
         }
         return true;
       });
