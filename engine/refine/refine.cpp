@@ -411,7 +411,7 @@ private:
       if (dt_.info(ins.id).kind == VertexKind::free && info.kind != VertexKind::free &&
           info.kind != VertexKind::on_segment) {
         dt_.set_info(ins.id, info);
-        add_to_planes(ins.id);
+        add_to_planes(ins.id, hint);
         queue_around(ins.id, nullptr);
         return ins.id;
       }
@@ -766,7 +766,12 @@ private:
   // tetrahedralization's face on f may be another triangulation of cocircular corners.
   Face subfacet_at(std::uint32_t f, const Point3& x, const Face& otherwise) const {
     const FacetPlane& fp = planes_[f];
-    const auto fh = fp.dt.locate(fp.flat(x));
+    // The walk starts at a corner of `otherwise` (near x): from CGAL's default start it crossed
+    // the plane (anchor.off: half of the quality phase by perf).
+    Dt2::Face_handle start;
+    if (const auto it = fp.handle.find(otherwise[0]); it != fp.handle.end())
+      start = it->second->face();
+    const auto fh = fp.dt.locate(fp.flat(x), start);
     if (fh == nullptr || fp.dt.is_infinite(fh)) return otherwise;
     return sorted(fh->vertex(0)->info(), fh->vertex(1)->info(), fh->vertex(2)->info());
   }
