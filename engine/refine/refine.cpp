@@ -494,21 +494,33 @@ private:
       if (member_.facet_of_face(dt_, f[0], f[1], f[2]) >= 0) continue;
       tag[i] = star[i].opposite_infinite ? 0 : star[i].opposite_tag;
     }
-    // Cells around v sharing a face (v, x, y): keyed by the edge (x, y).
-    std::map<std::pair<VertexId, VertexId>, std::vector<std::size_t>> by_edge;
+    // Cells around v sharing a face (v, x, y), by the edge (x, y): a sorted list, not a map of
+    // lists (stars of tens of thousands of cells on anchor.off made those allocations 15% of the
+    // time by perf). Sweeps in the edge order pass tags on across faces not on a facet.
+    std::vector<std::pair<std::array<VertexId, 2>, std::uint32_t>> edges;
+    edges.reserve(3 * star.size());
     for (std::size_t i = 0; i < star.size(); ++i) {
       const Face f = opposite(star[i].cell);
-      by_edge[{f[0], f[1]}].push_back(i);
-      by_edge[{f[0], f[2]}].push_back(i);
-      by_edge[{f[1], f[2]}].push_back(i);
+      edges.push_back({{f[0], f[1]}, std::uint32_t(i)});
+      edges.push_back({{f[0], f[2]}, std::uint32_t(i)});
+      edges.push_back({{f[1], f[2]}, std::uint32_t(i)});
+    }
+    std::sort(edges.begin(), edges.end());
+    std::vector<std::size_t> links; // the first of two cells on an edge, in the edge order
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i + 1;
+      while (j < edges.size() && edges[j].first == edges[i].first)
+        ++j;
+      if (j - i == 2) links.push_back(i);
+      i = j;
     }
     for (bool changed = true; changed;) {
       changed = false;
-      for (const auto& [e, cells] : by_edge) {
-        if (cells.size() != 2) continue;
-        const std::size_t a = cells[0], b = cells[1];
+      for (std::size_t l : links) {
+        const std::uint32_t a = edges[l].second, b = edges[l + 1].second;
         if ((tag[a] < 0) == (tag[b] < 0)) continue;
-        if (member_.facet_of_face(dt_, v, e.first, e.second) >= 0) continue;
+        const auto& e = edges[l].first;
+        if (member_.facet_of_face(dt_, v, e[0], e[1]) >= 0) continue;
         if (tag[a] < 0)
           tag[a] = tag[b];
         else
