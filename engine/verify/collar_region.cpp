@@ -97,7 +97,14 @@ struct CollarRegion::Impl {
   };
   std::vector<Ball> balls;
   std::unordered_map<Cell, std::vector<std::uint32_t>, CellHash> grid;
-  std::map<int, std::size_t> levels; // class -> live balls
+  // Per class: live balls, and a box holding the centres of all it ever had (a box that only
+  // grows is still a box around the live ones): a query skips the classes whose box is beyond
+  // reach. Small classes sit near the sharp features, and most queries are far from most.
+  struct Level {
+    std::size_t live = 0;
+    Point3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  };
+  std::map<int, Level> levels;
   std::size_t count = 0;
 
   // What updates need: the sharp flags, each segment's end points and balls, the segments at
@@ -121,7 +128,10 @@ struct CollarRegion::Impl {
     Ball b{center, radius, int(std::floor(std::log2(radius)))};
     const auto id = std::uint32_t(balls.size());
     grid[cell_of(b.level, center, side_of(b.level))].push_back(id);
-    ++levels[b.level];
+    Level& l = levels[b.level];
+    ++l.live;
+    l.lo = {std::min(l.lo.x, center.x), std::min(l.lo.y, center.y), std::min(l.lo.z, center.z)};
+    l.hi = {std::max(l.hi.x, center.x), std::max(l.hi.y, center.y), std::max(l.hi.z, center.z)};
     ++count;
     balls.push_back(b);
     return id;
@@ -132,7 +142,7 @@ struct CollarRegion::Impl {
     auto& ids = it->second;
     ids.erase(std::find(ids.begin(), ids.end(), id));
     if (ids.empty()) grid.erase(it);
-    if (--levels[b.level] == 0) levels.erase(b.level);
+    if (--levels[b.level].live == 0) levels.erase(b.level);
     --count;
   }
   void set_point_ball(PointId p) {
@@ -173,8 +183,11 @@ void CollarRegion::add_ball(const Point3& center, double radius) {
 
 bool CollarRegion::contains(const Point3& x) const {
   const Impl& I = *impl_;
-  for (const auto& [level, n] : I.levels) {
+  for (const auto& [level, l] : I.levels) {
     const double side = Impl::side_of(level), reach = std::ldexp(1.0, level + 1);
+    if (x.x < l.lo.x - reach || x.x > l.hi.x + reach || x.y < l.lo.y - reach ||
+        x.y > l.hi.y + reach || x.z < l.lo.z - reach || x.z > l.hi.z + reach)
+      continue;
     const Impl::Cell lo = Impl::cell_of(level, sub(x, {reach, reach, reach}), side);
     const Impl::Cell hi = Impl::cell_of(level, add(x, {reach, reach, reach}), side);
     for (std::int64_t i = lo.i; i <= hi.i; ++i)
