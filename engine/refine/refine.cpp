@@ -74,6 +74,13 @@ struct FacetPlane {
     const Point3 v = sub(x, origin);
     return {dot(v, e1), dot(v, e2)};
   }
+  /// A face at vertex v, where a walk to a point near v starts (a null handle, CGAL's default
+  /// start, when v is not in this plane): from the default start a walk crosses the plane.
+  Dt2::Face_handle face_at(VertexId v) const {
+    if (v == delaunay::none) return {};
+    const auto it = handle.find(v);
+    return it == handle.end() ? Dt2::Face_handle() : it->second->face();
+  }
 };
 
 class Refiner {
@@ -258,35 +265,29 @@ private:
       fp.e2 = unit(cross(n, fp.e1));
     }
     // Each plane's walk starts at the vertex inserted there before (vertex ids run along the
-    // segments and collar points): from CGAL's default start it crossed the plane every time
-    // (anchor.off: 41% of the time by perf). The triangulation does not depend on the start.
+    // segments and collar points; anchor.off spent 41% of its time in walks from CGAL's default
+    // start). The triangulation does not depend on where a walk starts.
     std::vector<VertexId> last(plc_.facets.size(), delaunay::none);
     for (VertexId v = 0; v < dt_.size(); ++v)
       for (std::uint32_t f : member_.facets_of(dt_.info(v))) {
-        FacetPlane& fp = planes_[f];
-        const auto h = fp.dt.insert(fp.flat(dt_.point(v)), last[f] == delaunay::none
-                                                               ? Dt2::Face_handle()
-                                                               : fp.handle[last[f]]->face());
-        h->info() = v;
-        fp.handle[v] = h;
+        add_to_plane(f, v, last[f]);
         last[f] = v;
       }
   }
 
+  // Inserts vertex v in the plane triangulation of facet f, the walk starting at `near`.
+  void add_to_plane(std::uint32_t f, VertexId v, VertexId near) {
+    FacetPlane& fp = planes_[f];
+    const auto h = fp.dt.insert(fp.flat(dt_.point(v)), fp.face_at(near));
+    h->info() = v;
+    fp.handle[v] = h;
+  }
+
   // Inserts vertex v in the plane triangulations of its facets; the walk starts at `near` (a
-  // vertex near v, when it is in that plane too): CGAL's default start walks across the plane.
+  // vertex near v, when it is in that plane too).
   void add_to_planes(VertexId v, VertexId near = delaunay::none) {
-    for (std::uint32_t f : member_.facets_of(dt_.info(v))) {
-      FacetPlane& fp = planes_[f];
-      Dt2::Face_handle start;
-      if (near != delaunay::none) {
-        const auto it = fp.handle.find(near);
-        if (it != fp.handle.end()) start = it->second->face();
-      }
-      const auto h = fp.dt.insert(fp.flat(dt_.point(v)), start);
-      h->info() = v;
-      fp.handle[v] = h;
-    }
+    for (std::uint32_t f : member_.facets_of(dt_.info(v)))
+      add_to_plane(f, v, near);
   }
 
   void rebuild_region() {
@@ -778,12 +779,9 @@ private:
   // tetrahedralization's face on f may be another triangulation of cocircular corners.
   Face subfacet_at(std::uint32_t f, const Point3& x, const Face& otherwise) const {
     const FacetPlane& fp = planes_[f];
-    // The walk starts at a corner of `otherwise` (near x): from CGAL's default start it crossed
-    // the plane (anchor.off: half of the quality phase by perf).
-    Dt2::Face_handle start;
-    if (const auto it = fp.handle.find(otherwise[0]); it != fp.handle.end())
-      start = it->second->face();
-    const auto fh = fp.dt.locate(fp.flat(x), start);
+    // The walk starts at a corner of `otherwise`, near x (anchor.off spent half of its quality
+    // phase in walks from CGAL's default start).
+    const auto fh = fp.dt.locate(fp.flat(x), fp.face_at(otherwise[0]));
     if (fh == nullptr || fp.dt.is_infinite(fh)) return otherwise;
     return sorted(fh->vertex(0)->info(), fh->vertex(1)->info(), fh->vertex(2)->info());
   }
