@@ -11,6 +11,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_face_base_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <boost/container_hash/hash.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -55,12 +56,7 @@ Face sorted(VertexId a, VertexId b, VertexId c) {
 }
 
 struct FaceHash {
-  std::size_t operator()(const Face& f) const {
-    std::uint64_t h = f[0];
-    h = h * 0x9E3779B97F4A7C15ull + f[1];
-    h = h * 0x9E3779B97F4A7C15ull + f[2];
-    return std::size_t(h ^ (h >> 29));
-  }
+  std::size_t operator()(const Face& f) const { return boost::hash_range(f.begin(), f.end()); }
 };
 
 // One facet's vertices in its plane: the 2D Delaunay triangulation whose triangles inside the
