@@ -24,7 +24,12 @@ SmallAngles small_angles(const Plc& plc,
   out.below_deg = below_deg;
   out.segment.assign(plc.segments.size(), 0);
   out.point.assign(plc.points.size(), 0);
-  const double cos_below = std::cos(below_deg * M_PI / 180);
+  // An angle within kAngleSlack radians of the bound counts as at it: a right angle of a part
+  // given in rotated or single-precision coordinates is 90 degrees only to their rounding
+  // (cgal/am.off's are 89.999995), and calling it sharp would hand its edges to the adaptive
+  // rule, which the same part in exact coordinates does not need.
+  constexpr double kAngleSlack = 1e-6;
+  const double cos_below = std::cos(below_deg * M_PI / 180) + kAngleSlack;
   const auto segment_of = segment_index(plc);
 
   // Dihedral angles: the half-plane directions of the facet triangles on each segment.

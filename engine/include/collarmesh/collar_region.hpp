@@ -10,7 +10,8 @@
 //   between two facets through it (measured between the half-planes of the facets' triangles on
 //   it), or, at one of its endpoints, its angle with another segment there. An input point is
 //   sharp when two of its segments meet below 90 degrees. 90 degrees is the angle above which
-//   Shewchuk's refinement needs no protection (his bound for radius-edge 2).
+//   Shewchuk's refinement needs no protection (his bound for radius-edge 2). "Below" means by
+//   more than 1e-6 radians: rounded coordinates leave right angles a few ulps short.
 // - The collar region is the union of the balls centred at the midpoint of each subsegment
 //   (p, q) of a sharp segment, radius 0.75 |p q| (one and a half times the diametral ball: it
 //   holds the subsegment's caps and most of their lenses), and of the balls centred at each sharp
