@@ -363,7 +363,16 @@ private:
       if (std::find(b.begin(), b.end(), s) != b.end() &&
           std::find(c.begin(), c.end(), s) != c.end())
         return true;
-    return false;
+    if (b.empty() || c.empty()) return false;
+    // Corners on collinear segments (a straight edge of a part cut into several segments by the
+    // tessellation's points) with no area but rounding's: a facet's plane triangulation has such
+    // slivers along its boundary when the coordinates are not exact (a rotated part), never
+    // when they are. Taken for a subfacet, its centroid went in on the segment's line, a vertex
+    // no split resolves: a rotated copy of an exact polycube ran past 60000 vertices in
+    // conformity, against 11840 in all for the copy itself.
+    const Point3 &p = dt_.point(f[0]), &q = dt_.point(f[1]), &r = dt_.point(f[2]);
+    const double longest = std::max({dist(p, q), dist(q, r), dist(r, p)});
+    return norm(cross(sub(q, p), sub(r, p))) <= 1e-10 * longest * longest;
   }
 
   Point3 centroid(const Face& f) const {

@@ -161,3 +161,21 @@ TEST(Refine, VertexGuardStopsCleanly) {
   o.max_points = 2000;
   EXPECT_THROW(refine_soup(r, test::cube_triangles(), o), RefineLimitReached);
 }
+
+// A rotated cube whose faces' boundaries run through collinear points: its coordinates are
+// exact only to rounding. The facets' plane triangulations then have slivers along the
+// straight edges, with no area but rounding's; taken for subfacets, their centroids went in on
+// the edges' lines and the conformity ran past any vertex guard (50000 here, where the cube
+// unturned needs 1477). Its right angles are no small angles either.
+TEST(Refine, RotatedCubeWithCollinearSegmentsMeshesAsTheCubeDoes) {
+  Refined straight, turned;
+  RefineOptions o;
+  o.max_points = 20000;
+  refine_soup(straight, test::grid_cube(4, false), o);
+  refine_soup(turned, test::grid_cube(4, true), o);
+  const MeshVerdict v = check_mesh(turned.a.plc(), turned.tri, turned.mesh);
+  EXPECT_TRUE(v.holds()) << v.summary();
+  EXPECT_EQ(v.quality.above_mu, 0u);
+  EXPECT_EQ(v.quality.sharp.sharp_segments, 0u);
+  EXPECT_LT(double(turned.mesh.points.size()), 1.2 * double(straight.mesh.points.size()));
+}
