@@ -84,6 +84,11 @@ std::vector<PointId> weld(const std::vector<Point3>& pts, double tol, std::vecto
   return map;
 }
 
+struct Plane {
+  Point3 n; // unit
+  double d; // n.x = d on the plane
+};
+
 // The input polygons, welded, with what the merge needs to know of each.
 struct WorkPolygon {
   std::uint32_t origin = 0; // the soup polygon it is (or is a piece of)
@@ -319,7 +324,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       // from a member's corner is not taken: the flood is redone with the seed's plane.
       Point3 normal_sum{0, 0, 0}, centroid_sum{0, 0, 0};
       double area_sum = 0;
-      PlaneEquation plane{work[seed].normal, 0};
+      Plane plane{work[seed].normal, 0};
       auto take = [&](const WorkPolygon& w) {
         std::vector<Point3> pts;
         for (PointId v : w.loops[0])
@@ -336,12 +341,12 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         const double len = norm(normal_sum);
         if (len > 0 && area_sum > 0) {
           plane.n = scaled(normal_sum, 1 / len);
-          plane.c = dot(plane.n, scaled(centroid_sum, 1 / area_sum));
+          plane.d = dot(plane.n, scaled(centroid_sum, 1 / area_sum));
         }
       };
       auto near_plane = [&](const WorkPolygon& w) {
         for (PointId v : w.loops[0])
-          if (std::fabs(dot(plane.n, welded[v]) - plane.c) > rep.coplanar_tolerance_abs)
+          if (std::fabs(dot(plane.n, welded[v]) - plane.d) > rep.coplanar_tolerance_abs)
             return false;
         return true;
       };
@@ -365,7 +370,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         }
       };
       take(work[seed]);
-      const PlaneEquation seed_plane = plane;
+      const Plane seed_plane = plane;
       const bool fitted = soup.single_precision;
       flood(fitted);
       if (fitted && members.size() > 1) {
