@@ -73,7 +73,7 @@ void print_text(const InspectResult& r, std::FILE* out) {
   if (b.points_flattened || b.flatten_refused)
     fmt::print(
         out,
-        "  build     {} corners of facets moved onto the facets' planes, by at most "
+        "  build     {} points of merged facets moved onto the facets' planes, by at most "
         "{:.3g}; {} left off (the move passed twice the coplanar tolerance, or took them off "
         "another of their planes)\n",
         b.points_flattened, b.max_flatten_move, b.flatten_refused);

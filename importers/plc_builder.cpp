@@ -552,18 +552,16 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       for (auto& v : l)
         v = renumber[v];
 
-  // 6. Facets of single-precision data made flat: the corners of a merged facet, or of a polygon
-  // of more than three, lie within the coplanar tolerance of a plane, not on it, and the
-  // tetrahedralization of such a noisy plane is full of slivers whose huge circumspheres make
-  // every later insertion near it conflict with thousands of cells (cgal/am.off's conformity
-  // crawled so). Each of their corners moves to the nearest point of their planes (fitted for a
-  // merged facet, Newell's for a polygon). (The CAD reader puts its planar faces' points on the
+  // 6. Merged facets of single-precision data made flat: their corners lie within the coplanar
+  // tolerance of a plane, not on it, and the tetrahedralization of such a noisy plane is full of
+  // slivers whose huge circumspheres make every later insertion near it conflict with thousands
+  // of cells (cgal/am.off's conformity crawled so). Each corner of merged facets moves to the
+  // nearest point of their fitted planes. (The CAD reader puts its planar faces' points on the
   // B-rep's planes itself.)
   if (soup.single_precision) {
     std::vector<std::vector<PlaneEquation>> planes_of(plc.points.size());
     for (const auto& f : plc.facets) {
-      if (f.polygons.empty() || !(norm(f.normal) > 0)) continue;
-      if (f.polygons.size() == 1 && f.polygons[0].size() == 3) continue; // flat as it is
+      if (f.input_polygons.size() < 2 || f.polygons.empty() || !(norm(f.normal) > 0)) continue;
       const Point3 u = f.normal;
       double c = 0;
       std::size_t count = 0;

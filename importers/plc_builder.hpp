@@ -67,9 +67,9 @@ struct BuildReport {
   std::size_t unused_points_removed = 0;     ///< surface mesh points no polygon uses
   std::size_t isolated_points = 0;           ///< point features kept (PLC formats)
   std::size_t curve_segments_off_facets = 0;
-  /// Single-precision data: corners of facets other than triangles moved onto the facets'
-  /// planes (fitted to their corners), the longest move, and the points left off (the move
-  /// would pass twice the coplanar tolerance, or take them off another of their planes).
+  /// Single-precision data: points of merged facets moved onto the facets' planes (fitted to
+  /// their corners), the longest move, and the points left off (the move would pass twice the
+  /// coplanar tolerance, or take them off another of their planes).
   std::size_t points_flattened = 0;
   double max_flatten_move = 0;
   std::size_t flatten_refused = 0;

@@ -316,18 +316,3 @@ TEST(PlaneSnap, MovesOntoTheLineOfTwoPlanesRefusesFarMovesAndLeftOutPlanes) {
   EXPECT_EQ(p[3].x, 3);    // no plane
   EXPECT_NEAR(r.largest, std::sqrt(5) * 1e-7, 1e-20);
 }
-
-// A polygon of more than three corners written as floats is flat only to their rounding too.
-TEST(PlcBuilder, FloatRoundedPolygonsAreMadeFlat) {
-  SurfaceSoup soup = test::grid_cube(4, true);
-  soup.is_plc = false;
-  for (auto& p : soup.points)
-    p = {float(p.x), float(p.y), float(p.z)};
-  soup.single_precision = true;
-  const auto a = analyze(soup);
-  EXPECT_TRUE(a.issues().empty()) << a.issues()[0].message;
-  EXPECT_EQ(a.plc().facets.size(), 6u);
-  EXPECT_EQ(a.built.report.polygons_merged, 0u);
-  EXPECT_EQ(a.built.report.points_flattened, a.plc().points.size());
-  EXPECT_LT(a.validation.max_planarity_deviation, 1e-14);
-}
