@@ -1,9 +1,7 @@
 // Import stage, PLC build: weld coincident points, merge coplanar adjacent polygons of one
 // source into facets (with their holes), derive the segments, and count everything it changed.
 #include "plc_builder.hpp"
-
 #include "facet_triangulation.hpp"
-#include "plane_snap.hpp"
 
 #include <fmt/format.h>
 
@@ -17,12 +15,17 @@ namespace collarmesh::importers {
 
 namespace {
 
-using geom::add;
-using geom::dot;
-using geom::norm;
-using geom::sub;
+Point3 sub(const Point3& a, const Point3& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+double dot(const Point3& a, const Point3& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+double norm(const Point3& a) {
+  return std::sqrt(dot(a, a));
+}
 Point3 scaled(const Point3& a, double s) {
-  return geom::mul(s, a);
+  return {a.x * s, a.y * s, a.z * s};
 }
 
 std::uint64_t edge_key(PointId a, PointId b) {
@@ -172,26 +175,18 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   for (const auto& p : soup.points)
     box.add(p);
   rep.diagonal = box.diagonal();
-  // Single-precision data is only as exact as its roundings: points closer than a few of them
-  // are one point, and a face is flat only to a few of them.
-  double roundings = 0;
-  if (soup.single_precision) {
+  rep.weld_tolerance_abs = options.weld_tolerance.value_or(kDefaultWeldTolerance) * rep.diagonal;
+  if (!options.weld_tolerance && soup.single_precision) {
     double magnitude = 0;
     for (const auto& p : soup.points)
       magnitude = std::max({magnitude, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
-    roundings = kSinglePrecisionRoundings * std::ldexp(magnitude, -24);
+    const double roundings = kSinglePrecisionRoundings * std::ldexp(magnitude, -24);
+    if (roundings > rep.weld_tolerance_abs) {
+      rep.weld_tolerance_abs = roundings;
+      rep.weld_single_precision = true;
+    }
   }
-  rep.weld_tolerance_abs = options.weld_tolerance.value_or(kDefaultWeldTolerance) * rep.diagonal;
-  if (!options.weld_tolerance && roundings > rep.weld_tolerance_abs) {
-    rep.weld_tolerance_abs = roundings;
-    rep.weld_single_precision = true;
-  }
-  rep.coplanar_tolerance_abs =
-      options.coplanar_tolerance.value_or(kDefaultCoplanarTolerance) * rep.diagonal;
-  if (!options.coplanar_tolerance && roundings > rep.coplanar_tolerance_abs) {
-    rep.coplanar_tolerance_abs = roundings;
-    rep.coplanar_single_precision = true;
-  }
+  rep.coplanar_tolerance_abs = options.coplanar_tolerance * rep.diagonal;
   rep.merged_coplanar = options.merge_coplanar.value_or(!soup.is_plc);
 
   // 1. Weld.
@@ -315,74 +310,30 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     group_of[seed] = static_cast<int>(plc.facets.size());
     std::vector<std::uint32_t> members{seed};
     if (work[seed].mergeable) {
-      // Flood across edges with exactly two polygons. Every member is tested against one plane,
-      // so that a gently curved surface never drifts into one "planar" facet: the seed
-      // polygon's, or for single-precision data the plane fitted to the members taken so far
-      // (the sum of their Newell normals, through their area-weighted centroid), since there a
-      // sliver seed's plane is tilted by the rounding and would cut a flat face short (cgal/
-      // am.off: 10 facets for 9 faces). A fitted plane that ends farther than the tolerance
-      // from a member's corner is not taken: the flood is redone with the seed's plane.
-      Point3 normal_sum{0, 0, 0}, centroid_sum{0, 0, 0};
-      double area_sum = 0;
-      Plane plane{work[seed].normal, 0};
-      auto take = [&](const WorkPolygon& w) {
-        std::vector<Point3> pts;
-        for (PointId v : w.loops[0])
-          pts.push_back(welded[v]);
-        const Point3 nn = newell_normal(pts);
-        const double a = norm(nn);
-        Point3 c{0, 0, 0};
-        for (const auto& q : pts)
-          c = add(c, q);
-        c = scaled(c, 1.0 / double(pts.size()));
-        normal_sum = add(normal_sum, nn);
-        centroid_sum = add(centroid_sum, scaled(c, a));
-        area_sum += a;
-        const double len = norm(normal_sum);
-        if (len > 0 && area_sum > 0) {
-          plane.n = scaled(normal_sum, 1 / len);
-          plane.d = dot(plane.n, scaled(centroid_sum, 1 / area_sum));
-        }
-      };
-      auto near_plane = [&](const WorkPolygon& w) {
-        for (PointId v : w.loops[0])
-          if (std::fabs(dot(plane.n, welded[v]) - plane.d) > rep.coplanar_tolerance_abs)
-            return false;
-        return true;
-      };
-      auto flood = [&](bool fitted) {
-        for (std::size_t m = 0; m < members.size(); ++m) {
-          const auto& l = work[members[m]].loops[0];
-          for (std::size_t k = 0; k < l.size(); ++k) {
-            const auto& inc = edge_polygons[edge_key(l[k], l[(k + 1) % l.size()])];
-            if (inc.size() != 2) continue;
-            const std::uint32_t other = inc[0] == members[m] ? inc[1] : inc[0];
-            if (other == static_cast<std::uint32_t>(-1) || group_of[other] >= 0) continue;
-            const WorkPolygon& o = work[other];
-            const SoupPolygon& osp = soup.polygons[o.origin];
-            if (!o.mergeable || osp.source != sp.source || osp.marker != sp.marker ||
-                dot(o.normal, plane.n) <= 0 || !near_plane(o))
-              continue;
-            group_of[other] = group_of[seed];
-            members.push_back(other);
-            if (fitted) take(o);
-          }
-        }
-      };
-      take(work[seed]);
-      const Plane seed_plane = plane;
-      const bool fitted = soup.single_precision;
-      flood(fitted);
-      if (fitted && members.size() > 1) {
-        if (std::all_of(members.begin(), members.end(),
-                        [&](std::uint32_t m) { return near_plane(work[m]); })) {
-          facet.normal = plane.n; // the fitted plane's, not the seed's
-        } else {
-          for (std::size_t m = 1; m < members.size(); ++m)
-            group_of[members[m]] = -1;
-          members.resize(1);
-          plane = seed_plane;
-          flood(false);
+      // Flood across edges with exactly two polygons; every member is tested against the
+      // seed's plane, so a gently curved surface never drifts into one "planar" facet.
+      const Plane plane{work[seed].normal, dot(work[seed].normal, welded[work[seed].loops[0][0]])};
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        const auto& l = work[members[m]].loops[0];
+        for (std::size_t k = 0; k < l.size(); ++k) {
+          const auto& inc = edge_polygons[edge_key(l[k], l[(k + 1) % l.size()])];
+          if (inc.size() != 2) continue;
+          const std::uint32_t other = inc[0] == members[m] ? inc[1] : inc[0];
+          if (other == static_cast<std::uint32_t>(-1) || group_of[other] >= 0) continue;
+          const WorkPolygon& o = work[other];
+          const SoupPolygon& osp = soup.polygons[o.origin];
+          if (!o.mergeable || osp.source != sp.source || osp.marker != sp.marker ||
+              dot(o.normal, plane.n) <= 0)
+            continue;
+          bool coplanar = true;
+          for (PointId v : o.loops[0])
+            if (std::fabs(dot(plane.n, welded[v]) - plane.d) > rep.coplanar_tolerance_abs) {
+              coplanar = false;
+              break;
+            }
+          if (!coplanar) continue;
+          group_of[other] = group_of[seed];
+          members.push_back(other);
         }
       }
     }
@@ -552,37 +503,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       for (auto& v : l)
         v = renumber[v];
 
-  // 6. Merged facets of single-precision data made flat: their corners lie within the coplanar
-  // tolerance of a plane, not on it, and the tetrahedralization of such a noisy plane is full of
-  // slivers whose huge circumspheres make every later insertion near it conflict with thousands
-  // of cells (cgal/am.off's conformity crawled so). Each corner of merged facets moves to the
-  // nearest point of their fitted planes. (The CAD reader puts its planar faces' points on the
-  // B-rep's planes itself.)
-  if (soup.single_precision) {
-    std::vector<std::vector<PlaneEquation>> planes_of(plc.points.size());
-    for (const auto& f : plc.facets) {
-      if (f.input_polygons.size() < 2 || f.polygons.empty() || !(norm(f.normal) > 0)) continue;
-      const Point3 u = f.normal;
-      double c = 0;
-      std::size_t count = 0;
-      for (const auto& l : f.polygons)
-        for (PointId v : l) {
-          c += dot(u, plc.points[v]);
-          ++count;
-        }
-      c /= double(count);
-      for (const auto& l : f.polygons)
-        for (PointId v : l)
-          planes_of[v].push_back({u, c});
-    }
-    const std::vector<double> limit(plc.points.size(), 2 * rep.coplanar_tolerance_abs);
-    const SnapResult snap = snap_to_planes(plc.points, planes_of, limit);
-    rep.points_flattened = snap.moved;
-    rep.max_flatten_move = snap.largest;
-    rep.flatten_refused = snap.refused;
-  }
-
-  // 7. Segments: every facet boundary edge, every loose segment and curve piece, once.
+  // 6. Segments: every facet boundary edge, every loose segment and curve piece, once.
   std::map<std::uint64_t, std::size_t> seg_index;
   auto add_segment = [&](PointId a, PointId b) -> std::size_t {
     if (a > b) std::swap(a, b);
