@@ -351,9 +351,10 @@ private:
     if (in.kind == VertexKind::input_point) out = point_segments_[in.feature];
   }
 
-  // Whether the corners of f all lie on one input segment: collinear but for the rounding of
-  // their construction, such a "triangle" is no subfacet (its circumcentre is far away).
-  bool on_one_segment(const Face& f) const {
+  // Whether f is no subfacet but a sliver along segments: its corners all lie on one input
+  // segment (collinear but for the rounding of their construction: its circumcentre is far
+  // away), or on segments and on one line to rounding (below).
+  bool on_segments_without_area(const Face& f) const {
     std::vector<std::uint32_t> a, b, c;
     segments_of(f[0], a);
     if (a.empty()) return false;
@@ -655,7 +656,7 @@ private:
         if (n != 3) continue;
         std::sort(shared.begin(), shared.end());
         const std::int32_t facet = member_.facet_of_face(dt_, shared[0], shared[1], shared[2]);
-        if (facet < 0 || on_one_segment(shared)) continue;
+        if (facet < 0 || on_segments_without_area(shared)) continue;
         if (in_region) return leave();
         ++st_.rejected;
         split_subfacet(std::uint32_t(facet),
@@ -671,7 +672,7 @@ private:
         for (int k = 0; k < 4; ++k) {
           const Face f = sorted(last[(k + 1) % 4], last[(k + 2) % 4], last[(k + 3) % 4]);
           const std::int32_t facet = member_.facet_of_face(dt_, f[0], f[1], f[2]);
-          if (facet < 0 || on_one_segment(f)) continue;
+          if (facet < 0 || on_segments_without_area(f)) continue;
           auto kp = [&](VertexId v) {
             const Point3& q = dt_.point(v);
             return K::Point_3(q.x, q.y, q.z);
@@ -717,7 +718,7 @@ private:
         }
         for (int k = 0; k < 4; ++k) {
           const Face f = sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]);
-          if (member_.facet_of_face(dt_, f[0], f[1], f[2]) < 0 || on_one_segment(f)) continue;
+          if (member_.facet_of_face(dt_, f[0], f[1], f[2]) < 0 || on_segments_without_area(f)) continue;
           if (facet_faces_.count(f) ||
               encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2])))
             return !(rejected = true);
@@ -765,7 +766,7 @@ private:
       const std::size_t n = j - i;
       i = j;
       const std::int32_t facet = member_.facet_of_face(dt_, f[0], f[1], f[2]);
-      if (facet < 0 || on_one_segment(f)) continue;
+      if (facet < 0 || on_segments_without_area(f)) continue;
       if (n == 2 || encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2]))) {
         ++st_.rejected;
         split_subfacet(std::uint32_t(facet), subfacet_at(std::uint32_t(facet), centroid(f), f));
@@ -882,7 +883,7 @@ private:
       h[k] = it->second;
     }
     Dt2::Face_handle fh;
-    if (!fp.dt.is_face(h[0], h[1], h[2], fh) || on_one_segment(face)) return false;
+    if (!fp.dt.is_face(h[0], h[1], h[2], fh) || on_segments_without_area(face)) return false;
     const Point3 g = centroid(face);
     if (!member_.inside_facet(f, g)) return false;
     if (dt_.is_face(face[0], face[1], face[2])) return false;
