@@ -46,10 +46,15 @@ add_library(collarmesh_read_surface STATIC importers/surface_mesh_reader.cpp)
 target_include_directories(collarmesh_read_surface PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
 target_link_libraries(collarmesh_read_surface PUBLIC collarmesh_core PRIVATE OpenMeshCore fmt::fmt)
 
+# Planar facets made flat: shared by the CAD reader and the PLC build.
+add_library(collarmesh_plane_snap STATIC importers/plane_snap.cpp)
+target_include_directories(collarmesh_plane_snap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
+target_link_libraries(collarmesh_plane_snap PUBLIC collarmesh_core)
+
 add_library(collarmesh_read_cad STATIC importers/cad_reader.cpp)
 target_include_directories(collarmesh_read_cad PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
 target_include_directories(collarmesh_read_cad SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
-target_link_libraries(collarmesh_read_cad PUBLIC collarmesh_core
+target_link_libraries(collarmesh_read_cad PUBLIC collarmesh_core collarmesh_plane_snap
   PRIVATE fmt::fmt nlohmann_json::nlohmann_json
           TKernel TKMath TKG3d TKBRep TKGeomBase TKGeomAlgo TKTopAlgo TKMesh TKShHealing TKBO
           TKXSBase TKSTEP TKIGES)
@@ -61,6 +66,7 @@ add_library(collarmesh_importers STATIC importers/read_any.cpp importers/plc_bui
 target_include_directories(collarmesh_importers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
 target_link_libraries(collarmesh_importers
   PUBLIC collarmesh_core collarmesh_read_text collarmesh_read_surface collarmesh_read_cad
+         collarmesh_plane_snap
   PRIVATE CGAL::CGAL fmt::fmt)
 
 # --- engine/delaunay: the live Delaunay tetrahedralization, the one user of CGAL's Triangulation_3

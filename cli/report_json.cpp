@@ -58,7 +58,8 @@ json to_json(const InspectResult& r) {
       {"weld_abs", b.weld_tolerance_abs},
       {"weld_single_precision", b.weld_single_precision},
       {"coplanar_relative", b.coplanar_tolerance_abs / (b.diagonal > 0 ? b.diagonal : 1)},
-      {"coplanar_abs", b.coplanar_tolerance_abs}};
+      {"coplanar_abs", b.coplanar_tolerance_abs},
+      {"coplanar_single_precision", b.coplanar_single_precision}};
   j["build"] = {{"merged_coplanar", b.merged_coplanar},
                 {"points_welded", b.points_welded},
                 {"repeated_corners_removed", b.repeated_corners_removed},
@@ -69,7 +70,11 @@ json to_json(const InspectResult& r) {
                 {"interior_points_removed", b.interior_points_removed},
                 {"unused_points_removed", b.unused_points_removed},
                 {"isolated_points", b.isolated_points},
-                {"curve_segments_off_facets", b.curve_segments_off_facets}};
+                {"curve_segments_off_facets", b.curve_segments_off_facets},
+                {"points_flattened", b.points_flattened},
+                {"max_flatten_move", b.max_flatten_move},
+                {"flatten_refused", b.flatten_refused},
+                {"facets_split_not_flat", b.facets_split_not_flat}};
   j["reader_notes"] = r.soup.notes;
   json vol = {{"enclosed", r.volume_known ? json(r.volume) : json(nullptr)}, {"area", r.area}};
   if (!r.volume_known)

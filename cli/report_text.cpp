@@ -46,10 +46,13 @@ void print_text(const InspectResult& r, std::FILE* out) {
       b.weld_tolerance_abs, b.coplanar_tolerance_abs,
       b.diagonal > 0 ? b.weld_tolerance_abs / b.diagonal : 0,
       b.diagonal > 0 ? b.coplanar_tolerance_abs / b.diagonal : 0);
-  if (b.weld_single_precision)
+  if (b.weld_single_precision || b.coplanar_single_precision)
     fmt::print(out,
-               "  tolerance weld raised to {:g} float roundings at the largest coordinate: the "
+               "  tolerance {} raised to {:g} float roundings at the largest coordinate: the "
                "coordinates are single precision\n",
+               b.weld_single_precision && b.coplanar_single_precision ? "weld and coplanar"
+               : b.weld_single_precision                              ? "weld"
+                                                                      : "coplanar",
                importers::kSinglePrecisionRoundings);
   fmt::print(out,
              "  build     {} points welded, {} repeated corners removed, coplanar merge {}: {} "
@@ -67,6 +70,18 @@ void print_text(const InspectResult& r, std::FILE* out) {
         out,
         "  build     {} non-planar polygons split into triangles (up to {:.3g} from a plane)\n",
         b.non_planar_polygons_split, b.max_split_deviation);
+  if (b.points_flattened || b.flatten_refused)
+    fmt::print(
+        out,
+        "  build     {} corners of facets moved onto the facets' planes, by at most "
+        "{:.3g}; {} left off (the move passed twice the coplanar tolerance, or took them off "
+        "another of their planes)\n",
+        b.points_flattened, b.max_flatten_move, b.flatten_refused);
+  if (b.facets_split_not_flat)
+    fmt::print(out,
+               "  build     {} merged facets or polygons split again: their corners could not "
+               "all be moved onto one plane\n",
+               b.facets_split_not_flat);
   for (const auto& n : r.soup.notes)
     fmt::print(out, "  note      {}\n", n);
   if (r.volume_known)

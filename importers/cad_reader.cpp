@@ -22,6 +22,7 @@
 // as a strip face (ShapeFix_FixSmallFace), so that its neighbours meet directly, and the
 // healed shape is tessellated anew; a note says which faces. The healed shape is kept only if its
 // solids stay closed and keep their volume (1%). Other faces and files are read as they are.
+#include "plane_snap.hpp"
 #include "readers.hpp"
 
 #include "collarmesh/errors.hpp"
@@ -1331,71 +1332,17 @@ Point3 plane_normal(const gp_Pln& plane) {
 /// tolerance of its faces, not on them: an edge's discretization taken from a curved
 /// neighbour, or a vertex, may be off a planar face by that much, and the face's triangles are
 /// then not coplanar. Each point on planar faces is moved to the nearest point of all their
-/// planes (the planes' intersection), if that is within its tolerance. Returns the number of
-/// points moved, and in `largest` the largest move, in `refused` the points that stay off.
-int snap_to_planes(SurfaceSoup& soup, const std::vector<double>& tolerance,
-                   const std::vector<std::vector<gp_Pln>>& planes_of, double& largest,
-                   int& refused) {
-  int moved = 0;
-  largest = 0;
-  refused = 0;
-  for (std::size_t p = 0; p < soup.points.size(); ++p) {
-    const auto& all = planes_of[p];
-    if (all.empty()) continue;
-    // Independent planes (at most three): a plane parallel to a chosen one or to the line of
-    // two chosen ones is only checked afterwards.
-    std::vector<Point3> n;
-    std::vector<double> c;
-    auto gram_det = [&](const std::vector<Point3>& m) {
-      if (m.size() == 1) return 1.0;
-      if (m.size() == 2) {
-        const double d = dot(m[0], m[1]);
-        return 1 - d * d;
-      }
-      return std::pow(dot(m[0], cross(m[1], m[2])), 2);
-    };
-    for (const auto& plane : all) {
-      Point3 normal = plane_normal(plane);
+/// planes (the planes' intersection), if that is within its tolerance.
+SnapResult snap_to_face_planes(SurfaceSoup& soup, const std::vector<double>& tolerance,
+                               const std::vector<std::vector<gp_Pln>>& planes_of) {
+  std::vector<std::vector<PlaneEquation>> equations(planes_of.size());
+  for (std::size_t p = 0; p < planes_of.size(); ++p)
+    for (const auto& plane : planes_of[p]) {
+      const Point3 n = plane_normal(plane);
       const gp_Pnt o = plane.Location();
-      std::vector<Point3> trial = n;
-      trial.push_back(normal);
-      if (trial.size() > 3 || gram_det(trial) < 1e-8) continue;
-      n = std::move(trial);
-      c.push_back(normal.x * o.X() + normal.y * o.Y() + normal.z * o.Z());
+      equations[p].push_back({n, n.x * o.X() + n.y * o.Y() + n.z * o.Z()});
     }
-    const Point3 q = soup.points[p];
-    std::vector<double> r(n.size());
-    for (std::size_t i = 0; i < n.size(); ++i)
-      r[i] = c[i] - dot(n[i], q);
-    // The smallest move d with n_i . (q + d) = c_i: d = sum lambda_i n_i, G lambda = r.
-    Point3 d{0, 0, 0};
-    if (n.size() == 3) {
-      // n is invertible: d = n^-1 r directly.
-      const Point3 a = cross(n[1], n[2]), b = cross(n[2], n[0]), e = cross(n[0], n[1]);
-      const double det = dot(n[0], a);
-      d = {(r[0] * a.x + r[1] * b.x + r[2] * e.x) / det,
-           (r[0] * a.y + r[1] * b.y + r[2] * e.y) / det,
-           (r[0] * a.z + r[1] * b.z + r[2] * e.z) / det};
-    } else {
-      std::array<double, 2> lambda{r[0], 0};
-      if (n.size() == 2) {
-        const double g = dot(n[0], n[1]), det = 1 - g * g;
-        lambda = {(r[0] - g * r[1]) / det, (r[1] - g * r[0]) / det};
-      }
-      for (std::size_t i = 0; i < n.size(); ++i)
-        d = {d.x + lambda[i] * n[i].x, d.y + lambda[i] * n[i].y, d.z + lambda[i] * n[i].z};
-    }
-    const double m = norm(d);
-    if (m == 0) continue;
-    if (m > tolerance[p]) {
-      ++refused;
-      continue;
-    }
-    soup.points[p] = {q.x + d.x, q.y + d.y, q.z + d.z};
-    largest = std::max(largest, m);
-    ++moved;
-  }
-  return moved;
+  return snap_to_planes(soup.points, equations, tolerance);
 }
 
 SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOptions& options,
@@ -1744,18 +1691,16 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
 
   // --- planar faces made flat
   {
-    double largest = 0;
-    int refused = 0;
-    const int moved = snap_to_planes(soup, tolerance, planes_of, largest, refused);
-    if (moved > 0)
+    const SnapResult snap = snap_to_face_planes(soup, tolerance, planes_of);
+    if (snap.moved > 0)
       soup.notes.push_back(
           fmt::format("{} of planar faces moved onto their planes, by at most {:.3g} (within the "
                       "tolerances of their B-rep vertices and edges)",
-                      count_of(moved, "point", "points"), largest));
-    if (refused > 0)
+                      count_of(static_cast<int>(snap.moved), "point", "points"), snap.largest));
+    if (snap.refused > 0)
       soup.notes.push_back(
           fmt::format("{} off their planar faces by more than their B-rep tolerance: left there",
-                      count_of(refused, "point is", "points are")));
+                      count_of(static_cast<int>(snap.refused), "point is", "points are")));
   }
 
   // --- the faces into the soup: one polygon per triangle (plc_builder merges a planar face's

@@ -1,7 +1,9 @@
 // Import stage, PLC build: weld coincident points, merge coplanar adjacent polygons of one
 // source into facets (with their holes), derive the segments, and count everything it changed.
 #include "plc_builder.hpp"
+
 #include "facet_triangulation.hpp"
+#include "plane_snap.hpp"
 
 #include <fmt/format.h>
 
@@ -15,17 +17,12 @@ namespace collarmesh::importers {
 
 namespace {
 
-Point3 sub(const Point3& a, const Point3& b) {
-  return {a.x - b.x, a.y - b.y, a.z - b.z};
-}
-double dot(const Point3& a, const Point3& b) {
-  return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-double norm(const Point3& a) {
-  return std::sqrt(dot(a, a));
-}
+using geom::add;
+using geom::dot;
+using geom::norm;
+using geom::sub;
 Point3 scaled(const Point3& a, double s) {
-  return {a.x * s, a.y * s, a.z * s};
+  return geom::mul(s, a);
 }
 
 std::uint64_t edge_key(PointId a, PointId b) {
@@ -86,11 +83,6 @@ std::vector<PointId> weld(const std::vector<Point3>& pts, double tol, std::vecto
   }
   return map;
 }
-
-struct Plane {
-  Point3 n; // unit
-  double d; // n.x = d on the plane
-};
 
 // The input polygons, welded, with what the merge needs to know of each.
 struct WorkPolygon {
@@ -175,18 +167,26 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   for (const auto& p : soup.points)
     box.add(p);
   rep.diagonal = box.diagonal();
-  rep.weld_tolerance_abs = options.weld_tolerance.value_or(kDefaultWeldTolerance) * rep.diagonal;
-  if (!options.weld_tolerance && soup.single_precision) {
+  // Single-precision data is only as exact as its roundings: points closer than a few of them
+  // are one point, and a face is flat only to a few of them.
+  double roundings = 0;
+  if (soup.single_precision) {
     double magnitude = 0;
     for (const auto& p : soup.points)
       magnitude = std::max({magnitude, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
-    const double roundings = kSinglePrecisionRoundings * std::ldexp(magnitude, -24);
-    if (roundings > rep.weld_tolerance_abs) {
-      rep.weld_tolerance_abs = roundings;
-      rep.weld_single_precision = true;
-    }
+    roundings = kSinglePrecisionRoundings * std::ldexp(magnitude, -24);
   }
-  rep.coplanar_tolerance_abs = options.coplanar_tolerance * rep.diagonal;
+  rep.weld_tolerance_abs = options.weld_tolerance.value_or(kDefaultWeldTolerance) * rep.diagonal;
+  if (!options.weld_tolerance && roundings > rep.weld_tolerance_abs) {
+    rep.weld_tolerance_abs = roundings;
+    rep.weld_single_precision = true;
+  }
+  rep.coplanar_tolerance_abs =
+      options.coplanar_tolerance.value_or(kDefaultCoplanarTolerance) * rep.diagonal;
+  if (!options.coplanar_tolerance && roundings > rep.coplanar_tolerance_abs) {
+    rep.coplanar_tolerance_abs = roundings;
+    rep.coplanar_single_precision = true;
+  }
   rep.merged_coplanar = options.merge_coplanar.value_or(!soup.is_plc);
 
   // 1. Weld.
@@ -296,48 +296,228 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     }
   }
 
-  std::vector<char> used_point(welded.size(), 0);
-  std::vector<char> boundary_point(welded.size(), 0);
-  std::vector<int> group_of(work.size(), -1);
-  for (std::uint32_t seed = 0; seed < work.size(); ++seed) {
-    if (group_of[seed] >= 0) continue;
+  // The polygons each facet will be made of, and its normal.
+  struct Group {
+    std::vector<std::uint32_t> members;
+    Point3 normal;
+    int level = 0;       // 0: merged at the coplanar tolerance; 1: at double data's; 2: apart
+    bool flatten = true; // single precision: its corners go onto one plane (or it is split)
+  };
+  std::vector<char> taken(work.size(), 0);
+  // The facet grown from polygon `seed` over polygons not yet taken. Flood across edges with
+  // exactly two polygons. Every member is tested against one plane, so that a gently curved
+  // surface never drifts into one "planar" facet: the seed polygon's, or if `fitted` the plane
+  // fitted to the members taken so far (the sum of their Newell normals, through their
+  // area-weighted centroid), since in single-precision data a sliver seed's plane is tilted by
+  // the rounding and would cut a flat face short (cgal/am.off: 10 facets for 9 faces). A fitted
+  // plane that ends farther than the tolerance from a member's corner is not taken: the flood
+  // is redone with the seed's plane.
+  auto grow = [&](std::uint32_t seed, double tolerance, bool fitted) {
     const SoupPolygon& sp = soup.polygons[work[seed].origin];
-    Facet facet;
-    facet.marker = sp.marker;
-    facet.source = sp.source;
-    facet.line = sp.line;
-    facet.normal = work[seed].normal;
-    group_of[seed] = static_cast<int>(plc.facets.size());
-    std::vector<std::uint32_t> members{seed};
-    if (work[seed].mergeable) {
-      // Flood across edges with exactly two polygons; every member is tested against the
-      // seed's plane, so a gently curved surface never drifts into one "planar" facet.
-      const Plane plane{work[seed].normal, dot(work[seed].normal, welded[work[seed].loops[0][0]])};
+    Group group{{seed}, work[seed].normal};
+    std::vector<std::uint32_t>& members = group.members;
+    taken[seed] = 1;
+    if (!work[seed].mergeable) return group;
+    Point3 normal_sum{0, 0, 0}, centroid_sum{0, 0, 0};
+    double area_sum = 0;
+    PlaneEquation plane{work[seed].normal, 0};
+    auto take = [&](const WorkPolygon& w) {
+      std::vector<Point3> pts;
+      for (PointId v : w.loops[0])
+        pts.push_back(welded[v]);
+      const Point3 nn = newell_normal(pts);
+      const double a = norm(nn);
+      Point3 c{0, 0, 0};
+      for (const auto& q : pts)
+        c = add(c, q);
+      c = scaled(c, 1.0 / double(pts.size()));
+      normal_sum = add(normal_sum, nn);
+      centroid_sum = add(centroid_sum, scaled(c, a));
+      area_sum += a;
+      const double len = norm(normal_sum);
+      if (len > 0 && area_sum > 0) {
+        plane.n = scaled(normal_sum, 1 / len);
+        plane.c = dot(plane.n, scaled(centroid_sum, 1 / area_sum));
+      }
+    };
+    auto near_plane = [&](const WorkPolygon& w) {
+      for (PointId v : w.loops[0])
+        if (std::fabs(dot(plane.n, welded[v]) - plane.c) > tolerance) return false;
+      return true;
+    };
+    auto flood = [&](bool fit) {
       for (std::size_t m = 0; m < members.size(); ++m) {
         const auto& l = work[members[m]].loops[0];
         for (std::size_t k = 0; k < l.size(); ++k) {
           const auto& inc = edge_polygons[edge_key(l[k], l[(k + 1) % l.size()])];
           if (inc.size() != 2) continue;
           const std::uint32_t other = inc[0] == members[m] ? inc[1] : inc[0];
-          if (other == static_cast<std::uint32_t>(-1) || group_of[other] >= 0) continue;
+          if (other == static_cast<std::uint32_t>(-1) || taken[other]) continue;
           const WorkPolygon& o = work[other];
           const SoupPolygon& osp = soup.polygons[o.origin];
           if (!o.mergeable || osp.source != sp.source || osp.marker != sp.marker ||
-              dot(o.normal, plane.n) <= 0)
+              dot(o.normal, plane.n) <= 0 || !near_plane(o))
             continue;
-          bool coplanar = true;
-          for (PointId v : o.loops[0])
-            if (std::fabs(dot(plane.n, welded[v]) - plane.d) > rep.coplanar_tolerance_abs) {
-              coplanar = false;
-              break;
-            }
-          if (!coplanar) continue;
-          group_of[other] = group_of[seed];
+          taken[other] = 1;
           members.push_back(other);
+          if (fit) take(o);
         }
+      }
+    };
+    take(work[seed]);
+    const PlaneEquation seed_plane = plane;
+    flood(fitted);
+    if (fitted && members.size() > 1) {
+      if (std::all_of(members.begin(), members.end(),
+                      [&](std::uint32_t m) { return near_plane(work[m]); })) {
+        group.normal = plane.n; // the fitted plane's, not the seed's
+      } else {
+        for (std::size_t m = 1; m < members.size(); ++m)
+          taken[members[m]] = 0;
+        members.resize(1);
+        plane = seed_plane;
+        flood(false);
       }
     }
     std::sort(members.begin(), members.end());
+    return group;
+  };
+  std::vector<Group> groups;
+  for (std::uint32_t seed = 0; seed < work.size(); ++seed)
+    if (!taken[seed])
+      groups.push_back(grow(seed, rep.coplanar_tolerance_abs, soup.single_precision));
+
+  // 3b. Facets of single-precision data made flat: the corners of a merged facet, or of a
+  // polygon of more than three, lie within the coplanar tolerance of a plane, not on it, and the
+  // tetrahedralization of such a noisy plane is full of slivers whose huge circumspheres make
+  // every later insertion near it conflict with thousands of cells (cgal/am.off's conformity
+  // crawled so). Each corner moves to the nearest point of its facets' planes (the fitted plane
+  // of a merged facet, Newell's of a polygon). A facet whose corners cannot all go onto its plane
+  // (a corner on more planes than it can meet, as where non-planar quads of a curved surface
+  // meet: cgal/double-torus-example.off) is no plane face: it is merged again as double data
+  // would be (the seed polygon's plane, 1e-9 of the diagonal), then split into its polygons, and
+  // a polygon into triangles, and the moves are solved anew from the points as read, until every
+  // facet is flat as a double-precision one must be. Each round splits at least one facet, so
+  // the rounds end. (The CAD reader puts its planar faces' points on the B-rep's planes itself.)
+  if (soup.single_precision) {
+    const std::vector<Point3> original = welded;
+    const double flat = kDefaultCoplanarTolerance * rep.diagonal;
+    const std::vector<double> limit(welded.size(), 2 * rep.coplanar_tolerance_abs);
+    auto needs_plane = [&](const Group& g) {
+      if (!g.flatten || !(norm(g.normal) > 0)) return false;
+      const auto& loops = work[g.members[0]].loops;
+      return g.members.size() > 1 || (loops.size() == 1 && loops[0].size() > 3);
+    };
+    for (;;) {
+      welded = original;
+      std::vector<std::vector<PlaneEquation>> planes_of(welded.size());
+      for (std::size_t g = 0; g < groups.size(); ++g) {
+        if (!needs_plane(groups[g])) continue;
+        double c = 0;
+        std::size_t count = 0;
+        for (auto m : groups[g].members)
+          for (PointId v : work[m].loops[0]) {
+            c += dot(groups[g].normal, welded[v]);
+            ++count;
+          }
+        c /= double(count);
+        for (auto m : groups[g].members)
+          for (PointId v : work[m].loops[0])
+            planes_of[v].push_back({groups[g].normal, c});
+      }
+      const SnapResult snap = snap_to_planes(welded, planes_of, limit);
+      rep.points_flattened = snap.moved;
+      rep.max_flatten_move = snap.largest;
+      rep.flatten_refused = snap.refused;
+      // Flat as the validation measures it: half the slab along the normal that holds them.
+      std::vector<char> is_flat(groups.size(), 1);
+      for (std::size_t g = 0; g < groups.size(); ++g) {
+        if (!needs_plane(groups[g])) continue;
+        double lo = HUGE_VAL, hi = -HUGE_VAL;
+        for (auto m : groups[g].members)
+          for (PointId v : work[m].loops[0]) {
+            lo = std::min(lo, dot(groups[g].normal, welded[v]));
+            hi = std::max(hi, dot(groups[g].normal, welded[v]));
+          }
+        is_flat[g] = !(hi - lo > 2 * flat);
+      }
+      if (std::all_of(is_flat.begin(), is_flat.end(), [](char f) { return f; })) break;
+      welded = original; // the split ones are merged again from the data as read
+      std::vector<Group> next;
+      for (std::size_t g = 0; g < groups.size(); ++g) {
+        Group& group = groups[g];
+        if (is_flat[g]) {
+          next.push_back(std::move(group));
+          continue;
+        }
+        ++rep.facets_split_not_flat;
+        if (group.members.size() > 1 && group.level == 0) {
+          // Merged again as double data would be (the seed's plane, its tolerance).
+          for (auto m : group.members)
+            taken[m] = 0;
+          for (auto m : group.members)
+            if (!taken[m]) {
+              next.push_back(grow(m, kDefaultCoplanarTolerance * rep.diagonal, false));
+              next.back().level = 1;
+            }
+          continue;
+        }
+        if (group.members.size() > 1) {
+          for (auto m : group.members)
+            next.push_back({{m}, work[m].normal, 2});
+          continue;
+        }
+        // One polygon: into triangles (of its unmoved corners), or, if that fails, as it is.
+        const std::uint32_t m = group.members[0];
+        std::vector<Point3> pts;
+        for (PointId v : work[m].loops[0])
+          pts.push_back(original[v]);
+        std::vector<std::array<std::size_t, 3>> tris;
+        if (!triangulate_polygon_3d(pts, tris)) {
+          group.flatten = false;
+          next.push_back(std::move(group));
+          continue;
+        }
+        const std::vector<PointId> loop = work[m].loops[0];
+        for (const auto& t : tris) {
+          WorkPolygon piece;
+          piece.origin = work[m].origin;
+          piece.loops = {{loop[t[0]], loop[t[1]], loop[t[2]]}};
+          const Point3 n =
+              newell_normal({original[loop[t[0]]], original[loop[t[1]]], original[loop[t[2]]]});
+          const double len = norm(n);
+          piece.normal = len > 0 ? scaled(n, 1 / len) : Point3{0, 0, 0};
+          next.push_back({{static_cast<std::uint32_t>(work.size())}, piece.normal, 2});
+          work.push_back(std::move(piece));
+        }
+      }
+      groups = std::move(next);
+    }
+    // The others (triangles, and polygons left as they were) have moved corners: their normals
+    // follow.
+    for (Group& group : groups) {
+      if (needs_plane(group) || group.members.size() != 1) continue;
+      std::vector<Point3> pts;
+      for (PointId v : work[group.members[0]].loops[0])
+        pts.push_back(welded[v]);
+      const Point3 n = newell_normal(pts);
+      const double len = norm(n);
+      if (len > 0) group.normal = scaled(n, 1 / len);
+    }
+  }
+
+  // 3c. The facets: each group's polygons, or the boundary of their union.
+  std::vector<char> used_point(welded.size(), 0);
+  std::vector<char> boundary_point(welded.size(), 0);
+  for (const Group& group : groups) {
+    const std::vector<std::uint32_t>& members = group.members;
+    const std::uint32_t seed = members[0];
+    const SoupPolygon& sp = soup.polygons[work[seed].origin];
+    Facet facet;
+    facet.marker = sp.marker;
+    facet.source = sp.source;
+    facet.line = sp.line;
+    facet.normal = group.normal;
     for (auto m : members)
       facet.input_polygons.push_back(work[m].origin);
     facet.input_polygons.erase(

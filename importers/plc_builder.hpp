@@ -14,6 +14,8 @@ namespace collarmesh::importers {
 
 /// The default weld tolerance, as a fraction of the diagonal.
 constexpr double kDefaultWeldTolerance = 1e-10;
+/// The default coplanar tolerance, as a fraction of the diagonal.
+constexpr double kDefaultCoplanarTolerance = 1e-9;
 /// Single-precision data: the weld joins points closer than this many float roundings (2^-24
 /// of the largest coordinate magnitude each). In cgal/step.off, two pairs of points 3 to 4
 /// roundings apart make angles of 1.7e-5 degrees that no conforming mesh can afford.
@@ -27,8 +29,10 @@ struct BuildOptions {
   std::optional<double> weld_tolerance;
   /// Adjacent polygons of one source whose corners lie within this distance, times the
   /// diagonal, of a facet's plane are merged into the facet; also the planarity tolerance the
-  /// validator applies to facets.
-  double coplanar_tolerance = 1e-9;
+  /// validator applies to facets. Unset: 1e-9, and for single-precision coordinates at least
+  /// kSinglePrecisionRoundings roundings of a float at the largest coordinate magnitude (a flat
+  /// face written as floats is flat only to that: cgal/am.off's faces, to 1.2e-7 at 1.7).
+  std::optional<double> coplanar_tolerance;
   /// Merge coplanar adjacent polygons. Unset: on for surface meshes and CAD, off for PLC files
   /// (their facets are taken as written).
   std::optional<bool> merge_coplanar;
@@ -53,6 +57,7 @@ struct BuildReport {
   std::size_t input_polygons = 0;
   std::size_t points_welded = 0;             ///< input points that became another point
   bool weld_single_precision = false;        ///< the tolerance follows float roundings
+  bool coplanar_single_precision = false;    ///< the coplanar one too
   std::size_t polygons_collapsed = 0;        ///< surface polygons the weld left < 3 corners
   std::size_t repeated_corners_removed = 0;  ///< a corner repeated next to itself in a polygon
   std::size_t polygons_merged = 0;           ///< input polygons that joined a facet of several
@@ -62,6 +67,15 @@ struct BuildReport {
   std::size_t unused_points_removed = 0;     ///< surface mesh points no polygon uses
   std::size_t isolated_points = 0;           ///< point features kept (PLC formats)
   std::size_t curve_segments_off_facets = 0;
+  /// Single-precision data: corners of facets other than triangles moved onto the facets'
+  /// planes (fitted to their corners), the longest move, and the points left off (the move
+  /// would pass twice the coplanar tolerance, or take them off another of their planes).
+  std::size_t points_flattened = 0;
+  double max_flatten_move = 0;
+  std::size_t flatten_refused = 0;
+  /// Single-precision data: facets (merged ones, or polygons of more than three corners) whose
+  /// corners could not all be put onto their plane, split again into polygons or triangles.
+  std::size_t facets_split_not_flat = 0;
 };
 
 struct BuildResult {

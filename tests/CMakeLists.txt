@@ -70,3 +70,8 @@ add_test(NAME e2e_corpus_groom
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/corpus_groom.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_CORPUS} ${CMAKE_CURRENT_BINARY_DIR}/e2e_corpus_groom)
 set_tests_properties(e2e_corpus_groom PROPERTIES TIMEOUT 2400 SKIP_RETURN_CODE 77)
+# Meshing corpus files, each judged by verify: a selection CI can afford (e2e/corpus_mesh.sh).
+add_test(NAME e2e_corpus_mesh
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/corpus_mesh.sh $<TARGET_FILE:collarmesh>
+          ${COLLARMESH_CORPUS} ${CMAKE_CURRENT_BINARY_DIR}/e2e_corpus_mesh)
+set_tests_properties(e2e_corpus_mesh PROPERTIES TIMEOUT 2400 SKIP_RETURN_CODE 77)

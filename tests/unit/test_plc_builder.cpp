@@ -1,5 +1,6 @@
 // Tests of the import stage's PLC build: welding, coplanar merge (with holes, without drift,
 // never across an edge of three or more polygons), segments, and what is counted.
+#include "plane_snap.hpp"
 #include "plc_support.hpp"
 #include "readers.hpp"
 #include "test_support.hpp"
@@ -267,4 +268,101 @@ TEST(PlcBuilder, NonPlanarPolygonSplitKeepsTheLargestSmallestAngle) {
     const Point3 &a = p[t[0]], &b = p[t[1]], &c = p[t[2]];
     EXPECT_GT((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x), 0);
   }
+}
+
+// A flat face written as floats is flat only to their rounding: with the default tolerance of
+// double data (1e-9 of the diagonal) its triangles stay apart (or split where a sliver seed's
+// tilted plane stops the merge); single-precision data's tolerance follows its roundings, the
+// merge tests against the plane fitted so far, and the corners are moved onto the planes.
+TEST(PlcBuilder, FloatRoundedFacesMergeAndAreMadeFlat) {
+  const SurfaceSoup soup = test::grid_cube(8, true, true, true);
+  const auto a = analyze(soup);
+  EXPECT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  EXPECT_TRUE(a.built.report.coplanar_single_precision);
+  EXPECT_EQ(a.plc().facets.size(), 6u);
+  EXPECT_EQ(a.plc().points.size(), 12u * 7 + 8u); // the cube edges' grid points
+  EXPECT_GT(a.built.report.points_flattened, 0u);
+  EXPECT_EQ(a.built.report.flatten_refused, 0u);
+  EXPECT_LT(a.validation.max_planarity_deviation, 1e-14);
+
+  // A tolerance the user gave is kept, and nothing is moved when the data is not single.
+  importers::BuildOptions o;
+  o.coplanar_tolerance = 1e-12;
+  const auto b = analyze(soup, o);
+  EXPECT_FALSE(b.built.report.coplanar_single_precision);
+  EXPECT_GT(b.plc().facets.size(), 6u);
+  SurfaceSoup doubles = soup;
+  doubles.single_precision = false;
+  EXPECT_EQ(analyze(doubles).built.report.points_flattened, 0u);
+}
+
+TEST(PlaneSnap, MovesOntoTheLineOfTwoPlanesRefusesFarMovesAndLeftOutPlanes) {
+  using importers::PlaneEquation;
+  std::vector<Point3> p{{1e-7, 2e-7, 5}, {1e-3, 0, 5}, {1e-7, 2e-7, 5}, {3, 3, 3}};
+  const PlaneEquation x0{{1, 0, 0}, 0}, y0{{0, 1, 0}, 0};
+  // Nearly parallel to x = 0 (3e-5 radians): left out of the solve; moving onto x = 0 and
+  // y = 0 takes the point off it.
+  const double t = 3e-5;
+  const PlaneEquation tilted{{std::cos(t), 0, std::sin(t)}, 5 * std::sin(t) + 1e-7};
+  const std::vector<std::vector<PlaneEquation>> planes{{x0, y0}, {x0, y0}, {x0, y0, tilted}, {}};
+  const auto r = importers::snap_to_planes(p, planes, {1e-6, 1e-6, 1e-6, 1e-6});
+  EXPECT_EQ(r.moved, 1u);
+  EXPECT_EQ(r.refused, 2u);
+  EXPECT_EQ(p[0].x, 0);
+  EXPECT_EQ(p[0].y, 0);
+  EXPECT_EQ(p[0].z, 5);
+  EXPECT_EQ(p[1].x, 1e-3); // a move of 1e-3: beyond the tolerance
+  EXPECT_EQ(p[2].x, 1e-7); // would leave the tilted plane 1e-7 farther off
+  EXPECT_EQ(p[3].x, 3);    // no plane
+  EXPECT_NEAR(r.largest, std::sqrt(5) * 1e-7, 1e-20);
+}
+
+// A polygon of more than three corners written as floats is flat only to their rounding too.
+TEST(PlcBuilder, FloatRoundedPolygonsAreMadeFlat) {
+  SurfaceSoup soup = test::grid_cube(4, true);
+  soup.is_plc = false;
+  for (auto& p : soup.points)
+    p = {float(p.x), float(p.y), float(p.z)};
+  soup.single_precision = true;
+  const auto a = analyze(soup);
+  EXPECT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  EXPECT_EQ(a.plc().facets.size(), 6u);
+  EXPECT_EQ(a.built.report.polygons_merged, 0u);
+  EXPECT_EQ(a.built.report.points_flattened, a.plc().points.size());
+  EXPECT_LT(a.validation.max_planarity_deviation, 1e-14);
+}
+
+// A curved surface of float quads, each flat only to its roundings, where a corner is on four
+// planes that do not meet (cgal/double-torus-example.off): the corners cannot all go onto their
+// quads' planes, so those quads are split again into triangles, and every facet ends flat.
+TEST(PlcBuilder, FloatQuadsThatCannotBeMadeFlatAreSplit) {
+  const int rings = 24, around = 12;
+  const double big = 10, small = 3, twist = 2e-6;
+  std::vector<Point3> pts;
+  for (int i = 0; i < rings; ++i)
+    for (int j = 0; j < around; ++j) {
+      const double t = 2 * M_PI * i / rings;
+      const double f = 2 * M_PI * j / around + twist * std::sin(3 * t + j);
+      const double r = big + small * std::cos(f);
+      pts.push_back({float(r * std::cos(t)), float(r * std::sin(t)), float(small * std::sin(f))});
+    }
+  std::vector<std::vector<std::uint32_t>> faces;
+  auto id = [&](int i, int j) { return std::uint32_t((i % rings) * around + j % around); };
+  for (int i = 0; i < rings; ++i)
+    for (int j = 0; j < around; ++j)
+      faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  SurfaceSoup soup = test::soup_of(pts, faces, false);
+  soup.single_precision = true;
+  const auto a = analyze(soup);
+  EXPECT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  const auto& r = a.built.report;
+  EXPECT_TRUE(r.coplanar_single_precision);
+  // The quads are flat to the float tolerance, not to the double one: none was split at once.
+  EXPECT_EQ(r.non_planar_polygons_split, 0u);
+  EXPECT_GT(r.facets_split_not_flat, 0u);
+  EXPECT_GT(a.plc().facets.size(), std::size_t(rings * around));
+  EXPECT_LE(a.plc().facets.size(), std::size_t(2 * rings * around));
+  EXPECT_LE(a.validation.max_planarity_deviation,
+            importers::kDefaultCoplanarTolerance * r.diagonal);
+  EXPECT_LE(r.max_flatten_move, 2 * r.coplanar_tolerance_abs);
 }

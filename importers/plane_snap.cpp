@@ -1,0 +1,85 @@
+// Import stage: points of planar facets put onto their planes (see plane_snap.hpp).
+#include "plane_snap.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace collarmesh::importers {
+
+using geom::add;
+using geom::cross;
+using geom::dot;
+using geom::mul;
+using geom::norm;
+
+SnapResult snap_to_planes(std::vector<Point3>& points,
+                          const std::vector<std::vector<PlaneEquation>>& planes_of,
+                          const std::vector<double>& tolerance) {
+  SnapResult result;
+  // The Gram determinant of unit normals: 0 when they are dependent.
+  auto gram_det = [](const std::vector<Point3>& m) {
+    if (m.size() == 1) return 1.0;
+    if (m.size() == 2) {
+      const double d = dot(m[0], m[1]);
+      return 1 - d * d;
+    }
+    return std::pow(dot(m[0], cross(m[1], m[2])), 2);
+  };
+  std::vector<Point3> n;
+  std::vector<double> c;
+  for (std::size_t p = 0; p < points.size() && p < planes_of.size(); ++p) {
+    if (planes_of[p].empty()) continue;
+    n.clear();
+    c.clear();
+    for (const PlaneEquation& plane : planes_of[p]) {
+      n.push_back(plane.n);
+      if (n.size() > 3 || gram_det(n) < 1e-8) {
+        n.pop_back();
+        continue;
+      }
+      c.push_back(plane.c);
+    }
+    const Point3 q = points[p];
+    std::array<double, 3> r{};
+    for (std::size_t i = 0; i < n.size(); ++i)
+      r[i] = c[i] - dot(n[i], q);
+    // The smallest move d with n_i . (q + d) = c_i: d = sum lambda_i n_i, G lambda = r.
+    Point3 d{0, 0, 0};
+    if (n.size() == 3) {
+      const Point3 a = cross(n[1], n[2]), b = cross(n[2], n[0]), e = cross(n[0], n[1]);
+      const double det = dot(n[0], a);
+      d = {(r[0] * a.x + r[1] * b.x + r[2] * e.x) / det,
+           (r[0] * a.y + r[1] * b.y + r[2] * e.y) / det,
+           (r[0] * a.z + r[1] * b.z + r[2] * e.z) / det};
+    } else {
+      std::array<double, 2> lambda{r[0], 0};
+      if (n.size() == 2) {
+        const double g = dot(n[0], n[1]), det = 1 - g * g;
+        lambda = {(r[0] - g * r[1]) / det, (r[1] - g * r[0]) / det};
+      }
+      for (std::size_t i = 0; i < n.size(); ++i)
+        d = add(d, mul(lambda[i], n[i]));
+    }
+    const double m = norm(d);
+    if (m == 0) continue;
+    // A plane left out (nearly parallel to the chosen ones, or to their line) must not end
+    // farther from the point than it was: the facet it bounds would lose its planarity.
+    const Point3 moved = add(q, d);
+    const bool worse = std::any_of(planes_of[p].begin(), planes_of[p].end(), [&](const auto& e) {
+      const double slack = 8 * std::numeric_limits<double>::epsilon() * (norm(q) + std::fabs(e.c));
+      return std::fabs(dot(e.n, moved) - e.c) > std::fabs(dot(e.n, q) - e.c) + slack;
+    });
+    if (m > tolerance[p] || worse) {
+      ++result.refused;
+      continue;
+    }
+    points[p] = moved;
+    result.largest = std::max(result.largest, m);
+    ++result.moved;
+  }
+  return result;
+}
+
+} // namespace collarmesh::importers
