@@ -197,7 +197,7 @@ private:
   std::vector<CellVertices> left_;
   std::vector<CellVertices> stuck_;
   std::map<CellVertices, int> rejections_;
-  Point3 last_where_;
+  std::vector<VertexId> near_, star_; // split_subfacet's scratch
   // Scratch of improve()'s search in the collar region: vertices met (by epoch), faces on facets.
   std::vector<std::uint32_t> seen_;
   std::uint32_t epoch_ = 0;
@@ -402,15 +402,14 @@ private:
     if (dt_.size() >= o_.max_points) {
       throw RefineLimitReached(
           "refine: the vertex guard stopped the refinement at " + std::to_string(dt_.size()) +
-              " vertices (--max-points), working near (" + std::to_string(last_where_.x) + ", " +
-              std::to_string(last_where_.y) + ", " + std::to_string(last_where_.z) + ") in the " +
-              phase_ + " phase; so far " + std::to_string(st_.subsegment_splits) + " subsegment, " +
+              " vertices (--max-points), about to insert (" + std::to_string(x.x) + ", " +
+              std::to_string(x.y) + ", " + std::to_string(x.z) + ") in the " + phase_ +
+              " phase; so far " + std::to_string(st_.subsegment_splits) + " subsegment, " +
               std::to_string(st_.arc_splits) + " arc and " + std::to_string(st_.subfacet_splits) +
               " subfacet splits (" + std::to_string(st_.subfacet_fallbacks) + " at a centroid), " +
               std::to_string(st_.circumcentres) + " circumcentres",
-          dt_.size(), last_where_);
+          dt_.size(), x);
     }
-    last_where_ = x;
     const auto ins = dt_.insert(x, info, hint);
     if (!ins.inserted) {
       // A free vertex that turns out to lie where a facet or segment vertex is wanted becomes
@@ -718,7 +717,8 @@ private:
         }
         for (int k = 0; k < 4; ++k) {
           const Face f = sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]);
-          if (member_.facet_of_face(dt_, f[0], f[1], f[2]) < 0 || on_segments_without_area(f)) continue;
+          if (member_.facet_of_face(dt_, f[0], f[1], f[2]) < 0 || on_segments_without_area(f))
+            continue;
           if (facet_faces_.count(f) ||
               encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2])))
             return !(rejected = true);
@@ -957,8 +957,23 @@ private:
     const Point3 &a = dt_.point(face[0]), &b = dt_.point(face[1]), &c = dt_.point(face[2]);
     Point3 x = collarmesh::circumcentre(a, b, c);
     if (!is_finite(x)) x = centroid(face);
+    // A subsegment or arc that x encroaches is split instead. It has an end among the vertices
+    // of x's conflict zone or among the neighbours of the face's corners: the zone alone misses
+    // many (a diametral ball is no circumsphere: on hand.off, of 51177 circumcentres 872
+    // encroached a subsegment at a corner's neighbour, while the zone's vertices found 11), and
+    // the corners' stars cost no search, so they go first.
+    near_.assign(face.begin(), face.end());
+    for (VertexId v : face) {
+      dt_.neighbours(v, star_);
+      near_.insert(near_.end(), star_.begin(), star_.end());
+    }
+    std::sort(near_.begin(), near_.end());
+    near_.erase(std::unique(near_.begin(), near_.end()), near_.end());
+    if (split_encroached_subsegment(x, near_)) return;
     const auto zone = dt_.conflict_zone(x, face[0]).vertices;
-    if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, zone)) return;
+    if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, near_) ||
+        split_encroached_arc(x, zone))
+      return;
     if (!member_.inside_facet(f, x)) {
       // Theory says an outside circumcentre encroaches the facet's boundary; rounding, or a
       // protection the collar lacks after a dropped arc, can say otherwise. The centroid is
