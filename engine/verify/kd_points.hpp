@@ -6,8 +6,11 @@
 
 #include <CGAL/Fuzzy_sphere.h>
 #include <CGAL/Kd_tree.h>
+#include <CGAL/Orthogonal_k_neighbor_search.h>
 #include <CGAL/Search_traits.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <iterator>
 #include <vector>
@@ -46,6 +49,16 @@ inline void fill(KTree& tree, const std::vector<Point3>& pts) {
 inline void points_near(const KTree& tree, const Point3& x, double r, std::vector<KPoint>& out) {
   out.clear();
   tree.search(std::back_inserter(out), KSphere(kpoint(x), r * (1 + 1e-9) + 1e-300, 0));
+}
+
+/// The distance from x to the nearest point of `tree` other than the one with id `self`
+/// (HUGE_VAL when there is none): CGAL's k-nearest search, k = 2.
+inline double nearest_other(const KTree& tree, const Point3& x, std::uint32_t self) {
+  const CGAL::Orthogonal_k_neighbor_search<KTraits> search(tree, kpoint(x), 2);
+  double best = HUGE_VAL;
+  for (auto it = search.begin(); it != search.end(); ++it)
+    if (it->first.id != self) best = std::min(best, std::sqrt(it->second));
+  return best;
 }
 
 } // namespace collarmesh::verify_detail

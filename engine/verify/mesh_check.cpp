@@ -473,7 +473,6 @@ void report_grading(const Plc& plc, const std::vector<std::vector<std::array<Poi
   std::vector<double> ratios;
   ratios.reserve(mesh.points.size());
   std::vector<std::pair<double, std::size_t>> d(features.size());
-  std::vector<KPoint> near;
   for (std::size_t v = 0; v < mesh.points.size(); ++v) {
     const Point3& x = mesh.points[v];
     for (std::size_t k = 0; k < features.size(); ++k)
@@ -487,13 +486,9 @@ void report_grading(const Plc& plc, const std::vector<std::vector<std::array<Poi
           break;
         }
     if (!(lfs > 0) || lfs == HUGE_VAL) continue;
-    // The nearest other vertex: balls of growing radius.
-    double r = lfs, nn = HUGE_VAL;
-    for (int round = 0; round < 64 && nn == HUGE_VAL; ++round, r *= 2) {
-      verify_detail::points_near(tree, x, r, near);
-      for (const KPoint& q : near)
-        if (q.id != v) nn = std::min(nn, dist(x, mesh.points[q.id]));
-    }
+    // The nearest other vertex. (Balls of radius lfs and up, as this was, held thousands of
+    // vertices each in a fine mesh: u.off's check took over 12 minutes.)
+    const double nn = verify_detail::nearest_other(tree, x, std::uint32_t(v));
     if (nn == HUGE_VAL) continue;
     const double ratio = nn / lfs;
     if (ratios.empty() || ratio < g.min_ratio) {
