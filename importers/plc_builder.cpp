@@ -84,6 +84,15 @@ std::vector<PointId> weld(const std::vector<Point3>& pts, double tol, std::vecto
   return map;
 }
 
+// The points at a loop's corners.
+std::vector<Point3> corners_of(const std::vector<PointId>& loop, const std::vector<Point3>& at) {
+  std::vector<Point3> pts;
+  pts.reserve(loop.size());
+  for (PointId v : loop)
+    pts.push_back(at[v]);
+  return pts;
+}
+
 // The input polygons, welded, with what the merge needs to know of each.
 struct WorkPolygon {
   std::uint32_t origin = 0; // the soup polygon it is (or is a piece of)
@@ -239,9 +248,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     }
     std::vector<WorkPolygon> pieces;
     if (!soup.is_plc && wp.loops.size() == 1 && wp.loops[0].size() > 3) {
-      std::vector<Point3> pts;
-      for (PointId v : wp.loops[0])
-        pts.push_back(welded[v]);
+      const std::vector<Point3> pts = corners_of(wp.loops[0], welded);
       const double dev = planarity_deviation(pts, newell_normal(pts));
       if (dev > rep.coplanar_tolerance_abs) {
         std::vector<std::array<std::size_t, 3>> tris;
@@ -260,9 +267,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     if (pieces.empty()) pieces.push_back(std::move(wp));
     for (auto& piece : pieces) {
       if (!piece.loops.empty() && piece.loops[0].size() >= 3) {
-        std::vector<Point3> pts;
-        for (PointId v : piece.loops[0])
-          pts.push_back(welded[v]);
+        const std::vector<Point3> pts = corners_of(piece.loops[0], welded);
         const Point3 n = newell_normal(pts);
         const double len = norm(n);
         if (len > 0) piece.normal = scaled(n, 1 / len);
@@ -322,9 +327,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     double area_sum = 0;
     PlaneEquation plane{work[seed].normal, 0};
     auto take = [&](const WorkPolygon& w) {
-      std::vector<Point3> pts;
-      for (PointId v : w.loops[0])
-        pts.push_back(welded[v]);
+      const std::vector<Point3> pts = corners_of(w.loops[0], welded);
       const Point3 nn = newell_normal(pts);
       const double a = norm(nn);
       Point3 c{0, 0, 0};
@@ -457,7 +460,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
             taken[m] = 0;
           for (auto m : group.members)
             if (!taken[m]) {
-              next.push_back(grow(m, kDefaultCoplanarTolerance * rep.diagonal, false));
+              next.push_back(grow(m, flat, false));
               next.back().level = 1;
             }
           continue;
@@ -469,9 +472,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         }
         // One polygon: into triangles (of its unmoved corners), or, if that fails, as it is.
         const std::uint32_t m = group.members[0];
-        std::vector<Point3> pts;
-        for (PointId v : work[m].loops[0])
-          pts.push_back(original[v]);
+        const std::vector<Point3> pts = corners_of(work[m].loops[0], original);
         std::vector<std::array<std::size_t, 3>> tris;
         if (!triangulate_polygon_3d(pts, tris)) {
           group.flatten = false;
@@ -483,10 +484,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
           WorkPolygon piece;
           piece.origin = work[m].origin;
           piece.loops = {{loop[t[0]], loop[t[1]], loop[t[2]]}};
-          const Point3 n =
-              newell_normal({original[loop[t[0]]], original[loop[t[1]]], original[loop[t[2]]]});
-          const double len = norm(n);
-          piece.normal = len > 0 ? scaled(n, 1 / len) : Point3{0, 0, 0};
+          piece.normal = geom::unit(newell_normal(corners_of(piece.loops[0], original)));
           next.push_back({{static_cast<std::uint32_t>(work.size())}, piece.normal, 2});
           work.push_back(std::move(piece));
         }
@@ -497,12 +495,9 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     // follow.
     for (Group& group : groups) {
       if (needs_plane(group) || group.members.size() != 1) continue;
-      std::vector<Point3> pts;
-      for (PointId v : work[group.members[0]].loops[0])
-        pts.push_back(welded[v]);
-      const Point3 n = newell_normal(pts);
-      const double len = norm(n);
-      if (len > 0) group.normal = scaled(n, 1 / len);
+      const Point3 n =
+          geom::unit(newell_normal(corners_of(work[group.members[0]].loops[0], welded)));
+      if (norm(n) > 0) group.normal = n;
     }
   }
 
@@ -592,9 +587,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       // The outer loop has the largest positive area about the normal; the others are holes.
       std::vector<double> area(loops.size());
       for (std::size_t i = 0; i < loops.size(); ++i) {
-        std::vector<Point3> pts;
-        for (PointId v : loops[i])
-          pts.push_back(welded[v]);
+        const std::vector<Point3> pts = corners_of(loops[i], welded);
         area[i] = 0.5 * dot(newell_normal(pts), n);
       }
       std::size_t outer = std::max_element(area.begin(), area.end()) - area.begin();
@@ -603,9 +596,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         if (i == outer) continue;
         facet.polygons.push_back(loops[i]);
         if (area[i] < 0) {
-          std::vector<Point3> pts;
-          for (PointId v : loops[i])
-            pts.push_back(welded[v]);
+          const std::vector<Point3> pts = corners_of(loops[i], welded);
           Point3 h;
           if (point_inside_loop(pts, n, h)) facet.holes.push_back(h);
         }
