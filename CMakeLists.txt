@@ -51,22 +51,29 @@ add_library(collarmesh_plane_snap STATIC importers/plane_snap.cpp)
 target_include_directories(collarmesh_plane_snap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
 target_link_libraries(collarmesh_plane_snap PUBLIC collarmesh_core)
 
+# Planar facets triangulated in their planes (CGAL's 2D constrained Delaunay): the PLC build's
+# validation and the CAD reader's planar faces beside faces cut in strips.
+add_library(collarmesh_facet_triangulation STATIC importers/facet_triangulation.cpp
+                                                  importers/describe.cpp)
+target_include_directories(collarmesh_facet_triangulation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
+target_link_libraries(collarmesh_facet_triangulation PUBLIC collarmesh_core PRIVATE CGAL::CGAL fmt::fmt)
+
 add_library(collarmesh_read_cad STATIC importers/cad_reader.cpp)
 target_include_directories(collarmesh_read_cad PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
 target_include_directories(collarmesh_read_cad SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
 target_link_libraries(collarmesh_read_cad PUBLIC collarmesh_core collarmesh_plane_snap
-  PRIVATE fmt::fmt nlohmann_json::nlohmann_json
+  PRIVATE collarmesh_facet_triangulation fmt::fmt nlohmann_json::nlohmann_json
           TKernel TKMath TKG3d TKBRep TKGeomBase TKGeomAlgo TKTopAlgo TKMesh TKShHealing TKBO
           TKXSBase TKSTEP TKIGES)
 
 # plc_builder, validation and angle measurement: the CGAL-heavy part of the import stage.
 add_library(collarmesh_importers STATIC importers/read_any.cpp importers/plc_builder.cpp
-                                        importers/facet_triangulation.cpp importers/validate.cpp
+                                        importers/validate.cpp
                                         importers/angles.cpp)
 target_include_directories(collarmesh_importers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
 target_link_libraries(collarmesh_importers
   PUBLIC collarmesh_core collarmesh_read_text collarmesh_read_surface collarmesh_read_cad
-         collarmesh_plane_snap
+         collarmesh_plane_snap collarmesh_facet_triangulation
   PRIVATE CGAL::CGAL fmt::fmt)
 
 # --- engine/delaunay: the live Delaunay tetrahedralization, the one user of CGAL's Triangulation_3

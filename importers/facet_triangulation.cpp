@@ -268,6 +268,62 @@ bool point_inside_loop(const std::vector<Point3>& loop, const Point3& normal, Po
   return found;
 }
 
+bool triangulate_region(const std::vector<Point3>& points,
+                        const std::vector<std::vector<std::size_t>>& loops, const Point3& normal,
+                        std::vector<std::array<std::size_t, 3>>& tris) {
+  tris.clear();
+  if (loops.empty()) return false;
+  const Projection pr = projection_for(normal);
+  // The outer loop encloses the others: it has the largest area.
+  std::size_t outer = 0;
+  double largest = -1;
+  for (std::size_t l = 0; l < loops.size(); ++l) {
+    std::vector<Point3> pts;
+    for (std::size_t i : loops[l])
+      pts.push_back(points[i]);
+    const Point3 n = newell_normal(pts);
+    const double a = n.x * n.x + n.y * n.y + n.z * n.z;
+    if (a > largest) {
+      largest = a;
+      outer = l;
+    }
+  }
+  std::vector<K::Point_2> holes;
+  for (std::size_t l = 0; l < loops.size(); ++l) {
+    if (l == outer) continue;
+    std::vector<Point3> pts;
+    for (std::size_t i : loops[l])
+      pts.push_back(points[i]);
+    Point3 inside;
+    if (!point_inside_loop(pts, normal, inside)) return false;
+    holes.push_back(pr(inside));
+  }
+  Cdt cdt;
+  try {
+    for (const auto& loop : loops) {
+      std::vector<Cdt::Vertex_handle> vs;
+      for (std::size_t i : loop) {
+        auto v = cdt.insert(pr(points[i]));
+        v->info() = static_cast<PointId>(i);
+        vs.push_back(v);
+      }
+      for (std::size_t i = 0; i < vs.size(); ++i)
+        cdt.insert_constraint(vs[i], vs[(i + 1) % vs.size()]);
+    }
+  } catch (const std::exception&) {
+    return false;
+  }
+  mark_domain(cdt, holes);
+  for (auto face : cdt.finite_face_handles()) {
+    if (face->info().state != 2) continue;
+    std::array<std::size_t, 3> t{face->vertex(0)->info(), face->vertex(1)->info(),
+                                 face->vertex(2)->info()};
+    if (pr.flip) std::swap(t[1], t[2]);
+    tris.push_back(t);
+  }
+  return !tris.empty();
+}
+
 namespace {
 Point3 cross(const Point3& a, const Point3& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};

@@ -28,6 +28,14 @@ std::vector<FacetTriangulation> triangulate_facets(const Plc& plc, std::vector<I
 /// for TetGen's facet hole points. Returns false if the loop encloses no area.
 bool point_inside_loop(const std::vector<Point3>& loop, const Point3& normal, Point3& inside);
 
+/// Triangulates a planar region with holes: `loops` (indices into `points`, any orientation)
+/// are its outer boundary, the loop of largest area, and the boundaries of its holes, none
+/// crossing another. `tris` index into `points`, counter-clockwise seen from where `normal`
+/// points. No new points. False if the loops cross or a hole encloses no area.
+bool triangulate_region(const std::vector<Point3>& points,
+                        const std::vector<std::vector<std::size_t>>& loops, const Point3& normal,
+                        std::vector<std::array<std::size_t, 3>>& tris);
+
 /// Triangulates a closed polygon in space that need not be planar, with no new points: the
 /// constrained Delaunay triangulation of its projection on its Newell plane when that is a
 /// simple polygon, else CGAL's hole filling (triangles of least area); `tris` index into
