@@ -339,10 +339,12 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     take(work[seed]);
     const PlaneEquation seed_plane = plane;
     flood(fitted);
+    bool from_fit = false;
     if (fitted && members.size() > 1) {
       if (std::all_of(members.begin(), members.end(),
                       [&](std::uint32_t m) { return near_plane(work[m]); })) {
         group.normal = plane.n; // the fitted plane's, not the seed's
+        from_fit = true;
       } else {
         for (std::size_t m = 1; m < members.size(); ++m)
           taken[members[m]] = 0;
@@ -350,6 +352,15 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         plane = seed_plane;
         flood(false);
       }
+    }
+    if (!from_fit && members.size() > 1) {
+      // The facet's normal is its members' (the sum of their Newell normals), not the seed's:
+      // a sliver seed, a tenth of a degree wide, has a normal tilted by its rounding (3e-8 on
+      // step/trj2_io1's strips, where the refinement then ran ten times as long).
+      Point3 sum{0, 0, 0};
+      for (std::uint32_t m : members)
+        sum = add(sum, newell_normal(corners_of(work[m].loops[0], welded)));
+      if (norm(sum) > 0) group.normal = geom::unit(sum);
     }
     std::sort(members.begin(), members.end());
     return group;
