@@ -22,8 +22,10 @@
 // as a strip face (ShapeFix_FixSmallFace), so that its neighbours meet directly, and the
 // healed shape is tessellated anew; a note says which faces. The healed shape is kept only if its
 // solids stay closed and keep their volume (1%). Other faces and files are read as they are.
+#include "facet_triangulation.hpp"
 #include "plane_snap.hpp"
 #include "readers.hpp"
+#include "ruled_strips.hpp"
 
 #include "collarmesh/errors.hpp"
 
@@ -1345,8 +1347,14 @@ SnapResult snap_to_face_planes(SurfaceSoup& soup, const std::vector<double>& tol
   return snap_to_planes(soup.points, equations, tolerance);
 }
 
+/// Thrown when a planar face could not be triangulated anew with the points added for the faces
+/// cut in strips beside it: the soup is then built again without strips.
+struct StripsFailed {
+  std::string faces;
+};
+
 SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOptions& options,
-                       std::string& stage) {
+                       std::string& stage, bool strips) {
   SurfaceSoup soup;
   soup.file = path;
   soup.format = format_name(format);
@@ -1570,11 +1578,26 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
     soup.notes.push_back(fmt::format("{} no discretization from BRepMesh: left out",
                                      count_of(edges_without_polygon, "edge has", "edges have")));
 
+  // --- cylinders, cones and extrusions in strips between their rulings (ruled_strips.hpp)
+  const RuledStrips ruled(strips ? faces : TopTools_IndexedMapOfShape(), edges, degenerated, lines,
+                          add_point);
+  for (const auto& [point, where] : ruled.slid_points())
+    soup.points[point] = to_point(where);
+  if (ruled.faces_cut() > 0)
+    soup.notes.push_back(fmt::format(
+        "{} ruled by straight lines tessellated in strips between rulings ({} added on their "
+        "edges, {} along them onto a ruling)",
+        count_of(ruled.faces_cut(), "B-rep face", "B-rep faces"),
+        count_of(static_cast<int>(ruled.points_added()), "point", "points"),
+        ruled.slid_points().size()));
+
   // --- the faces' triangles, their boundary nodes mapped onto the edge polylines
   FaceTriangles face_tris(nf + 1);
   std::vector<std::vector<gp_Pln>> planes_of;
   std::vector<int> untriangulated;
-  long dropped = 0, conflicts = 0, unmapped_edges = 0;
+  std::vector<int> retriangulation_failed;
+  long dropped = 0, conflicts = 0, unmapped_edges = 0, ruled_moved = 0, ruled_refused = 0;
+  double ruled_largest = 0;
   for (int f = 1; f <= nf; ++f) {
     const TopoDS_Face& face = TopoDS::Face(faces(f));
     TopLoc_Location loc;
@@ -1632,14 +1655,70 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
     // Triangulations follow the surface's normal; a reversed face (or a mirroring location)
     // points the other way.
     const bool flip = (face.Orientation() == TopAbs_REVERSED) != trsf.IsNegative();
-    for (const auto& nt : node_tris) {
-      std::uint32_t a = point_of(nt[0]), b = point_of(nt[1]), c = point_of(nt[2]);
-      if (flip) std::swap(b, c);
-      if (a == b || b == c || c == a) {
-        ++dropped;
-        continue;
+    std::vector<PointTriangle> strips = ruled.strips(f, node_point);
+    if (!strips.empty()) {
+      for (auto t : strips) {
+        if (flip) std::swap(t[1], t[2]);
+        face_tris[f].push_back(t);
       }
-      face_tris[f].push_back({a, b, c});
+      for (int node : ruled.chain_nodes(f)) {
+        const auto id = static_cast<std::uint32_t>(node_point[node]);
+        const Point3& p = soup.points[id];
+        const gp_Pnt from(p.x, p.y, p.z), to = ruled.onto_surface(f, from);
+        const double d = from.Distance(to);
+        if (d == 0) continue;
+        // Twice the tolerance: OpenCASCADE measures an edge's tolerance at samples of its
+        // curve, and nodes between them may be off by a little more.
+        if (d <= 2 * tolerance[id]) {
+          soup.points[id] = to_point(to);
+          ++ruled_moved;
+          ruled_largest = std::max(ruled_largest, d);
+        } else {
+          ++ruled_refused;
+        }
+      }
+    } else {
+      for (const auto& nt : node_tris) {
+        std::uint32_t a = point_of(nt[0]), b = point_of(nt[1]), c = point_of(nt[2]);
+        if (flip) std::swap(b, c);
+        if (a == b || b == c || c == a) {
+          ++dropped;
+          continue;
+        }
+        face_tris[f].push_back({a, b, c});
+      }
+      // A planar face beside a face cut in strips: anew from its loops, with the added points.
+      std::vector<std::vector<std::uint32_t>> loops;
+      const int touched = ruled.boundary_with_insertions(face_tris[f], loops);
+      if (touched != 0) {
+        std::vector<Point3> pts;
+        std::vector<std::vector<std::size_t>> index_loops;
+        Point3 normal{0, 0, 0};
+        for (const auto& t : face_tris[f]) {
+          const Point3 &p = soup.points[t[0]], &q = soup.points[t[1]], &r = soup.points[t[2]];
+          const Point3 u{q.x - p.x, q.y - p.y, q.z - p.z}, v{r.x - p.x, r.y - p.y, r.z - p.z};
+          normal.x += u.y * v.z - u.z * v.y;
+          normal.y += u.z * v.x - u.x * v.z;
+          normal.z += u.x * v.y - u.y * v.x;
+        }
+        std::vector<std::uint32_t> ids;
+        for (const auto& loop : loops) {
+          index_loops.emplace_back();
+          for (std::uint32_t id : loop) {
+            index_loops.back().push_back(pts.size());
+            pts.push_back(soup.points[id]);
+            ids.push_back(id);
+          }
+        }
+        std::vector<std::array<std::size_t, 3>> tris;
+        if (touched > 0 && triangulate_region(pts, index_loops, normal, tris)) {
+          face_tris[f].clear();
+          for (const auto& t : tris)
+            face_tris[f].push_back({ids[t[0]], ids[t[1]], ids[t[2]]});
+        } else {
+          retriangulation_failed.push_back(f);
+        }
+      }
     }
     if (planar[f]) {
       const gp_Pln plane = BRepAdaptor_Surface(face).Plane();
@@ -1659,6 +1738,7 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
     }
   }
   planes_of.resize(soup.points.size());
+  ruled.insert_into_lines(lines);
   if (!untriangulated.empty())
     soup.notes.push_back(
         fmt::format("BRepMesh could not triangulate {} ({}): left out",
@@ -1676,6 +1756,16 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
           count_of(static_cast<int>(with_gaps.size()), "B-rep face", "B-rep faces"),
           id_list(with_gaps)));
   }
+  if (!retriangulation_failed.empty()) throw StripsFailed{id_list(retriangulation_failed)};
+  if (ruled_moved > 0)
+    soup.notes.push_back(fmt::format(
+        "{} of faces cut in strips moved onto their cylinders or cones, by at most {:.3g} "
+        "(within twice the tolerances of their B-rep vertices and edges)",
+        count_of(static_cast<int>(ruled_moved), "point", "points"), ruled_largest));
+  if (ruled_refused > 0)
+    soup.notes.push_back(fmt::format(
+        "{} off their cylinders or cones by more than twice their B-rep tolerance: left there",
+        count_of(static_cast<int>(ruled_refused), "point is", "points are")));
   if (dropped > 0)
     soup.notes.push_back(fmt::format(
         "{} degenerate triangles dropped (two corners on one point, at degenerated edges)",
@@ -1933,7 +2023,15 @@ bool write_all(int fd, const std::uint8_t* data, std::size_t size) {
     Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));
     failure_messages = new FailureMessages();
     Message::DefaultMessenger()->AddPrinter(failure_messages);
-    SurfaceSoup soup = build_soup(path, format, options, stage);
+    SurfaceSoup soup;
+    try {
+      soup = build_soup(path, format, options, stage, true);
+    } catch (const StripsFailed& failed) {
+      soup = build_soup(path, format, options, stage, true);
+      soup.notes.push_back(fmt::format("planar B-rep faces {} could not be triangulated anew with "
+                                       "the points of strips beside them: no face is cut in strips",
+                                       failed.faces));
+    }
     result = {{"ok", true}, {"soup", soup_to_json(soup)}};
   } catch (const ChildError& e) {
     result = {{"ok", false}, {"kind", to_string(e.kind)}, {"message", e.message}, {"line", e.line}};

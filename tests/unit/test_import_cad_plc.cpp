@@ -81,6 +81,34 @@ TEST_P(CadPart, PlanarFacesEdgesAndVolume) {
   EXPECT_NEAR(v / soup.reference_volume, 1.0, 0.01);
 }
 
+TEST_P(CadPart, CylindersAreCutInQuadsBetweenRulings) {
+  // These parts' cylinders are bounded by a circle and by a B-spline written for a circle, which
+  // BRepMesh discretizes at other angles: its zigzag between them made triangles as long as the
+  // cylinder and as wide as a chord (0.18 degrees on the rod, 0.85 on the bolt). Cut along the
+  // rulings through both curves' nodes, each cylinder facet is a planar quad, and no two
+  // segments or facets of the part meet at less than a right angle.
+  const std::string rel = std::string("step/") + GetParam();
+  COLLARMESH_CORPUS_OR_SKIP(path, rel);
+  const auto soup = importers::read_cad(path, {});
+  const auto a = analyze(soup);
+  ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  bool noted = false;
+  for (const auto& n : soup.notes)
+    noted = noted || n.find("tessellated in strips between rulings") != std::string::npos;
+  EXPECT_TRUE(noted);
+  std::size_t cylinder_facets = 0;
+  for (const auto& f : a.plc().facets) {
+    if (a.plc().sources[f.source].name != "cylinder") continue;
+    ++cylinder_facets;
+    ASSERT_EQ(f.polygons.size(), 1u);
+    EXPECT_EQ(f.polygons[0].size(), 4u);
+  }
+  EXPECT_GT(cylinder_facets, 0u);
+  EXPECT_GE(a.angles.segment_segment.min_deg, 89.99);
+  EXPECT_GE(a.angles.segment_facet.min_deg, 89.99);
+  EXPECT_GE(a.angles.facet_facet.min_deg, 89.99);
+}
+
 INSTANTIATE_TEST_SUITE_P(Corpus, CadPart,
                          ::testing::Values("bug3883_xr2-ct-214_bolt.stp",
                                            "bug3883_xr2-ct-214_nut.stp",
