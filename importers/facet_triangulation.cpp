@@ -235,18 +235,31 @@ std::vector<FacetTriangulation> triangulate_facets(const Plc& plc, std::vector<I
   return out;
 }
 
+namespace {
+// The closed loop through points[loop[0]], points[loop[1]], ... as constraints of `cdt`, each
+// vertex's info its index in `points`. Throws (CGAL's Intersection_of_constraints_exception)
+// where the loop crosses a constraint.
+void insert_loop(Cdt& cdt, const Projection& pr, const std::vector<Point3>& points,
+                 const std::vector<std::size_t>& loop) {
+  std::vector<Cdt::Vertex_handle> vs;
+  for (std::size_t i : loop) {
+    auto v = cdt.insert(pr(points[i]));
+    v->info() = static_cast<PointId>(i);
+    vs.push_back(v);
+  }
+  for (std::size_t i = 0; i < vs.size(); ++i)
+    cdt.insert_constraint(vs[i], vs[(i + 1) % vs.size()]);
+}
+} // namespace
+
 bool point_inside_loop(const std::vector<Point3>& loop, const Point3& normal, Point3& inside) {
   const Projection pr = projection_for(normal);
   Cdt cdt;
-  std::vector<Cdt::Vertex_handle> vs;
+  std::vector<std::size_t> all(loop.size());
+  for (std::size_t i = 0; i < loop.size(); ++i)
+    all[i] = i;
   try {
-    for (std::size_t i = 0; i < loop.size(); ++i) {
-      auto v = cdt.insert(pr(loop[i]));
-      v->info() = static_cast<PointId>(i);
-      vs.push_back(v);
-    }
-    for (std::size_t i = 0; i < loop.size(); ++i)
-      cdt.insert_constraint(vs[i], vs[(i + 1) % loop.size()]);
+    insert_loop(cdt, pr, loop, all);
   } catch (const std::exception&) {
     return false;
   }
@@ -300,16 +313,8 @@ bool triangulate_region(const std::vector<Point3>& points,
   }
   Cdt cdt;
   try {
-    for (const auto& loop : loops) {
-      std::vector<Cdt::Vertex_handle> vs;
-      for (std::size_t i : loop) {
-        auto v = cdt.insert(pr(points[i]));
-        v->info() = static_cast<PointId>(i);
-        vs.push_back(v);
-      }
-      for (std::size_t i = 0; i < vs.size(); ++i)
-        cdt.insert_constraint(vs[i], vs[(i + 1) % vs.size()]);
-    }
+    for (const auto& loop : loops)
+      insert_loop(cdt, pr, points, loop);
   } catch (const std::exception&) {
     return false;
   }
