@@ -95,6 +95,19 @@ void mark_domain(Cdt& cdt, const std::vector<K::Point_2>& holes) {
     if (f->info().state == 0) f->info().state = 2;
 }
 
+// The faces mark_domain found inside, counter-clockwise seen from where the projection's
+// normal points (vertex infos).
+void inside_triangles(const Cdt& cdt, const Projection& pr,
+                      std::vector<std::array<std::size_t, 3>>& tris) {
+  for (auto face : cdt.finite_face_handles()) {
+    if (face->info().state != 2) continue;
+    std::array<std::size_t, 3> t{face->vertex(0)->info(), face->vertex(1)->info(),
+                                 face->vertex(2)->info()};
+    if (pr.flip) std::swap(t[1], t[2]);
+    tris.push_back(t);
+  }
+}
+
 } // namespace
 
 Point3 newell_normal(const std::vector<Point3>& loop) {
@@ -137,13 +150,7 @@ bool triangulate_polygon_3d(const std::vector<Point3>& loop,
     }
     if (simple) {
       mark_domain(cdt, {});
-      for (auto face : cdt.finite_face_handles()) {
-        if (face->info().state != 2) continue;
-        std::array<std::size_t, 3> t{face->vertex(0)->info(), face->vertex(1)->info(),
-                                     face->vertex(2)->info()};
-        if (pr.flip) std::swap(t[1], t[2]);
-        tris.push_back(t);
-      }
+      inside_triangles(cdt, pr, tris);
       if (tris.size() + 2 == loop.size()) return true;
       tris.clear();
     }
@@ -319,13 +326,7 @@ bool triangulate_region(const std::vector<Point3>& points,
     return false;
   }
   mark_domain(cdt, holes);
-  for (auto face : cdt.finite_face_handles()) {
-    if (face->info().state != 2) continue;
-    std::array<std::size_t, 3> t{face->vertex(0)->info(), face->vertex(1)->info(),
-                                 face->vertex(2)->info()};
-    if (pr.flip) std::swap(t[1], t[2]);
-    tris.push_back(t);
-  }
+  inside_triangles(cdt, pr, tris);
   return !tris.empty();
 }
 
