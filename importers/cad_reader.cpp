@@ -1578,7 +1578,7 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
     soup.notes.push_back(fmt::format("{} no discretization from BRepMesh: left out",
                                      count_of(edges_without_polygon, "edge has", "edges have")));
 
-  // --- cylinders, cones and extrusions in strips between their rulings (ruled_strips.hpp)
+  // --- cylinders and cones in strips between their rulings (ruled_strips.hpp)
   const RuledStrips ruled(strips ? faces : TopTools_IndexedMapOfShape(), edges, degenerated, lines,
                           add_point);
   for (const auto& [point, where] : ruled.slid_points())
@@ -1655,14 +1655,13 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
     // Triangulations follow the surface's normal; a reversed face (or a mirroring location)
     // points the other way.
     const bool flip = (face.Orientation() == TopAbs_REVERSED) != trsf.IsNegative();
-    std::vector<PointTriangle> strips = ruled.strips(f, node_point);
+    std::vector<PointTriangle> strips = ruled.strips(f);
     if (!strips.empty()) {
       for (auto t : strips) {
         if (flip) std::swap(t[1], t[2]);
         face_tris[f].push_back(t);
       }
-      for (int node : ruled.chain_nodes(f)) {
-        const auto id = static_cast<std::uint32_t>(node_point[node]);
+      for (std::uint32_t id : ruled.chain_points(f)) {
         const Point3& p = soup.points[id];
         const gp_Pnt from(p.x, p.y, p.z), to = ruled.onto_surface(f, from);
         const double d = from.Distance(to);

@@ -43,16 +43,16 @@ struct RuledStrips::Face {
   double eps = 0; // rulings closer in u are one
 };
 
-namespace {
-
 /// A point of a chain with the added points between its nodes: a node of the triangulation, or
-/// an added point (node < 0).
-struct ChainPoint {
+/// an added point (node < 0, t its edge parameter).
+struct RuledStrips::ChainPoint {
   double u;
   double t;
   int node;
   std::uint32_t point;
 };
+
+namespace {
 
 std::pair<std::uint32_t, std::uint32_t> unordered(std::uint32_t p, std::uint32_t q) {
   return {std::min(p, q), std::max(p, q)};
@@ -262,34 +262,6 @@ RuledStrips::RuledStrips(const TopTools_IndexedMapOfShape& faces,
     Insertion at;
     double tolerance;
   };
-  // A chain with the points added between its nodes so far; out_seg[i] is the segment from
-  // out[i] to out[i + 1].
-  auto expand = [&](const Face& face, const std::vector<int>& nodes,
-                    const std::vector<std::uint32_t>& pts, const std::vector<double>& us,
-                    const std::vector<Segment>& segs, std::vector<ChainPoint>& out,
-                    std::vector<const Segment*>& out_seg) {
-    out.clear();
-    out_seg.clear();
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      out.push_back({us[i], 0, nodes[i], pts[i]});
-      if (i + 1 == nodes.size()) break;
-      const Segment* s = &segs[i];
-      out_seg.push_back(s);
-      if (const auto* ins = insertions(s->e, s->k)) {
-        auto add = [&](const Insertion& x) {
-          out.push_back(
-              {ruling_u(face.surface, x.where, s->pcurve->Value(x.t).X()), x.t, -1, x.point});
-          out_seg.push_back(s);
-        };
-        if (s->node_a == nodes[i])
-          for (const auto& x : *ins)
-            add(x);
-        else
-          for (auto it = ins->rbegin(); it != ins->rend(); ++it)
-            add(*it);
-      }
-    }
-  };
   // The edge parameter of a chain point on segment s.
   auto t_on = [&](const ChainPoint& p, const Segment& s) {
     if (p.node < 0) return p.t;
@@ -370,8 +342,8 @@ RuledStrips::RuledStrips(const TopTools_IndexedMapOfShape& faces,
       const Face& face = *faces_[f];
       std::vector<ChainPoint> ca, cb;
       std::vector<const Segment*> sa, sb;
-      expand(face, face.a, face.a_pt, face.ua, face.a_seg, ca, sa);
-      expand(face, face.b, face.b_pt, face.ub, face.b_seg, cb, sb);
+      expand(face, true, ca, sa);
+      expand(face, false, cb, sb);
       std::vector<double> rulings;
       for (const auto& p : ca)
         rulings.push_back(p.u);
@@ -436,40 +408,53 @@ RuledStrips::RuledStrips(const TopTools_IndexedMapOfShape& faces,
     faces_cut_ += faces_[f] ? 1 : 0;
 }
 
-std::vector<PointTriangle> RuledStrips::strips(int f,
-                                               const std::vector<std::int64_t>& node_point) const {
+void RuledStrips::expand(const Face& face, bool chain_a, std::vector<ChainPoint>& out,
+                         std::vector<const Segment*>& out_seg) const {
+  const auto& nodes = chain_a ? face.a : face.b;
+  const auto& pts = chain_a ? face.a_pt : face.b_pt;
+  const auto& us = chain_a ? face.ua : face.ub;
+  const auto& segs = chain_a ? face.a_seg : face.b_seg;
+  out.clear();
+  out_seg.clear();
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    out.push_back({us[i], 0, nodes[i], pts[i]});
+    if (i + 1 == nodes.size()) break;
+    const Segment* s = &segs[i];
+    out_seg.push_back(s);
+    if (const auto* ins = insertions(s->e, s->k)) {
+      auto add = [&](const Insertion& x) {
+        out.push_back(
+            {ruling_u(face.surface, x.where, s->pcurve->Value(x.t).X()), x.t, -1, x.point});
+        out_seg.push_back(s);
+      };
+      if (s->node_a == nodes[i])
+        for (const auto& x : *ins)
+          add(x);
+      else
+        for (auto it = ins->rbegin(); it != ins->rend(); ++it)
+          add(*it);
+    }
+  }
+}
+
+std::vector<PointTriangle> RuledStrips::strips(int f) const {
   std::vector<PointTriangle> out;
   if (f <= 0 || f >= static_cast<int>(faces_.size()) || !faces_[f]) return out;
   const Face& face = *faces_[f];
-  // The chains with every added point, as point ids.
-  auto chain = [&](const std::vector<int>& nodes, const std::vector<double>& us,
-                   const std::vector<Segment>& segs, std::vector<std::uint32_t>& pts,
-                   std::vector<double>& u) {
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      if (node_point[nodes[i]] < 0) return false;
-      pts.push_back(static_cast<std::uint32_t>(node_point[nodes[i]]));
-      u.push_back(us[i]);
-      if (i + 1 == nodes.size()) break;
-      const Segment& s = segs[i];
-      if (const auto* ins = insertions(s.e, s.k)) {
-        auto add = [&](const Insertion& x) {
-          pts.push_back(x.point);
-          u.push_back(ruling_u(face.surface, x.where, s.pcurve->Value(x.t).X()));
-        };
-        if (s.node_a == nodes[i])
-          for (const auto& x : *ins)
-            add(x);
-        else
-          for (auto it = ins->rbegin(); it != ins->rend(); ++it)
-            add(*it);
-      }
-    }
-    return true;
-  };
+  std::vector<ChainPoint> ca, cb;
+  std::vector<const Segment*> unused;
+  expand(face, true, ca, unused);
+  expand(face, false, cb, unused);
   std::vector<std::uint32_t> a, b;
   std::vector<double> ua, ub;
-  if (!chain(face.a, face.ua, face.a_seg, a, ua) || !chain(face.b, face.ub, face.b_seg, b, ub))
-    return out;
+  for (const auto& p : ca) {
+    a.push_back(p.point);
+    ua.push_back(p.u);
+  }
+  for (const auto& p : cb) {
+    b.push_back(p.point);
+    ub.push_back(p.u);
+  }
   // Zip the chains in increasing u: a quad where both have a node on one ruling, else a
   // triangle. Triangles run with the loop (a forward, b backward), as BRepMesh's did.
   auto emit = [&](std::uint32_t p, std::uint32_t q, std::uint32_t r) {
@@ -501,11 +486,11 @@ std::vector<std::pair<std::uint32_t, gp_Pnt>> RuledStrips::slid_points() const {
   return out;
 }
 
-std::vector<int> RuledStrips::chain_nodes(int f) const {
-  std::vector<int> out;
+std::vector<std::uint32_t> RuledStrips::chain_points(int f) const {
+  std::vector<std::uint32_t> out;
   if (f <= 0 || f >= static_cast<int>(faces_.size()) || !faces_[f]) return out;
-  out = faces_[f]->a;
-  out.insert(out.end(), faces_[f]->b.begin(), faces_[f]->b.end());
+  out = faces_[f]->a_pt;
+  out.insert(out.end(), faces_[f]->b_pt.begin(), faces_[f]->b_pt.end());
   return out;
 }
 

@@ -53,13 +53,12 @@ public:
               const std::vector<std::vector<std::uint32_t>>& lines, const AddPoint& add_point);
   ~RuledStrips();
 
-  /// Phase 2: the triangles of face f cut in strips, with the orientation of its BRepMesh
-  /// triangles (point ids through `node_point`, its triangulation nodes' points). Empty if f is
-  /// not cut so (then its own triangles are split by phase 3).
-  std::vector<PointTriangle> strips(int f, const std::vector<std::int64_t>& node_point) const;
+  /// Phase 2: the triangles of face f cut in strips (point ids), with the orientation of its
+  /// BRepMesh triangles. Empty if f is not cut so (it keeps its own triangles).
+  std::vector<PointTriangle> strips(int f) const;
 
-  /// The nodes of face f's chains (its boundary), if it is cut in strips.
-  std::vector<int> chain_nodes(int f) const;
+  /// The points of face f's chains (its boundary but the added points), if it is cut in strips.
+  std::vector<std::uint32_t> chain_points(int f) const;
   /// p moved onto face f's surface, along the ruling's normal (so its ruling stays). The quads
   /// are planar only if their corners are on the surface; a node of an edge written as a
   /// B-spline is off it by up to the edge's tolerance.
@@ -87,6 +86,7 @@ public:
 private:
   struct Face;
   struct Segment;
+  struct ChainPoint;
   struct Insertion {
     double t; // the edge's parameter
     std::uint32_t point;
@@ -112,6 +112,10 @@ private:
   std::size_t points_added_ = 0;
 
   const std::vector<Insertion>* insertions(int e, int k) const;
+  /// Chain a (or b) of a face with the points added between its nodes so far; out_seg[i] is
+  /// the segment from out[i] to out[i + 1].
+  void expand(const Face& face, bool chain_a, std::vector<ChainPoint>& out,
+              std::vector<const Segment*>& out_seg) const;
 };
 
 } // namespace collarmesh::importers
