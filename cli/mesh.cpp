@@ -3,6 +3,7 @@
 
 #include "report.hpp"
 #include "tet_mesh_writer.hpp"
+#include "verify.hpp"
 
 #include "collarmesh/circumsphere.hpp"
 #include "collarmesh/collar.hpp"
@@ -143,7 +144,9 @@ int mesh_command(MeshOptions options, bool as_json) {
   if (options.verify) {
     MeshCheckOptions mo;
     mo.mu = options.groom.params.mu;
+    if (progress) mo.progress = verify_progress_line();
     verdict = check_mesh(c.groomed.plc, tri, mesh, mo);
+    if (progress) fmt::print(stderr, "\r\033[K");
   }
   if (as_json) {
     json j;

@@ -7,10 +7,32 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cstdio>
+#include <string_view>
+
+#include <unistd.h>
 
 namespace collarmesh::cli {
 
 using json = nlohmann::ordered_json;
+
+std::function<void(const char*, std::size_t, std::size_t)> verify_progress_line() {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last = t0 - std::chrono::seconds(1);
+  return [t0, last](const char* check, std::size_t done, std::size_t total) mutable {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last < std::chrono::milliseconds(250)) return;
+    last = now;
+    const double s = std::chrono::duration<double>(now - t0).count();
+    const char* what = std::string_view(check) == "grading" ? "vertices" : "tetrahedra";
+    if (total > 0)
+      fmt::print(stderr, "\r\033[Kverify ({}): {:.0f}% of {} {}, {:.0f} s", check,
+                 100.0 * double(done) / double(total), total, what, s);
+    else
+      fmt::print(stderr, "\r\033[Kverify ({}): {:.0f} s", check, s);
+    std::fflush(stderr);
+  };
+}
 
 VerifyResult run_verify(const VerifyOptions& options) {
   VerifyResult r;
@@ -131,8 +153,11 @@ void print_text(const VerifyResult& r, std::FILE* out) {
   fmt::print(out, "  seconds   read mesh {:.3f}, check {:.3f}\n", r.seconds_read_mesh, v.seconds);
 }
 
-int verify_command(const VerifyOptions& options, bool as_json) {
+int verify_command(VerifyOptions options, bool as_json) {
+  const bool progress = isatty(fileno(stderr)) != 0;
+  if (progress) options.check.progress = verify_progress_line();
   const VerifyResult r = run_verify(options);
+  if (progress) fmt::print(stderr, "\r\033[K");
   if (as_json)
     std::puts(to_json(r).dump(2).c_str());
   else

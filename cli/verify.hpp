@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
+
 #include <cstdio>
 #include <string>
 
@@ -27,6 +29,10 @@ struct VerifyResult {
   double seconds_read_mesh = 0;
 };
 
+/// A progress line for check_mesh on stderr ("verify (Delaunay): 41% of 5327651 tetrahedra, 12
+/// s"), at most four times a second; the caller ends it with "\r\033[K".
+std::function<void(const char*, std::size_t, std::size_t)> verify_progress_line();
+
 /// Reads the input (as `inspect`) and the mesh, and checks one against the other. Throws
 /// InputError for unreadable or malformed files.
 VerifyResult run_verify(const VerifyOptions& options);
@@ -35,6 +41,6 @@ nlohmann::ordered_json to_json(const VerifyResult& r);
 void print_text(const VerifyResult& r, std::FILE* out);
 
 /// The whole subcommand; returns the exit code (0 when (a) and (b) hold, 6 when one fails).
-int verify_command(const VerifyOptions& options, bool json);
+int verify_command(VerifyOptions options, bool json);
 
 } // namespace collarmesh::cli

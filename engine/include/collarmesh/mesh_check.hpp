@@ -31,6 +31,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,10 @@ struct MeshCheckOptions {
   double on_tolerance = 1e-12;
   double max_relative_error = 1e-9;   ///< of covered area or length, per facet and segment
   double lfs_brute_force_limit = 2e8; ///< vertices x features above which (d) is skipped
+  /// Called as each check starts and every few ten thousand elements within it, with the
+  /// check's name ("Delaunay", "conformity", "quality", "grading"), elements done and elements
+  /// in all (0 when the check has no count); may be empty.
+  std::function<void(const char* check, std::size_t done, std::size_t total)> progress;
 };
 
 struct DelaunayVerdict {
