@@ -639,97 +639,29 @@ private:
     // not is inserted like any other.
     const bool in_region = region_.contains(x);
     auto leave = [&]() { left_.push_back(cv); };
-    // Walk from the tetrahedron to its circumcentre: the first face on a facet crossed is the
-    // subfacet the circumcentre lies beyond (Shewchuk's and TetGen's rule: split it instead).
-    {
-      const Point3 g = mul(0.25, add(add(dt_.point(cv[0]), dt_.point(cv[1])),
-                                     add(dt_.point(cv[2]), dt_.point(cv[3]))));
-      bool left_hull = false;
-      const auto path = dt_.cells_along(g, x, cv[0], 100000, &left_hull);
-      for (std::size_t k = 0; k + 1 < path.size(); ++k) {
-        Face shared{};
-        int n = 0;
-        for (VertexId v : path[k])
-          if (std::find(path[k + 1].begin(), path[k + 1].end(), v) != path[k + 1].end() && n < 3)
-            shared[n++] = v;
-        if (n != 3) continue;
-        std::sort(shared.begin(), shared.end());
-        const std::int32_t facet = member_.facet_of_face(dt_, shared[0], shared[1], shared[2]);
-        if (facet < 0 || on_segments_without_area(shared)) continue;
-        if (in_region) return leave();
-        ++st_.rejected;
-        split_subfacet(std::uint32_t(facet),
-                       subfacet_at(std::uint32_t(facet), centroid(shared), shared));
-        requeue(cv);
-        return;
-      }
-      if (left_hull && !path.empty()) {
-        // The walk left the convex hull through a face of its last cell: a hull face on a
-        // facet (the domain's boundary there) is the subfacet the circumcentre lies beyond.
-        const CellVertices& last = path.back();
-        const K::Point_3 kx(x.x, x.y, x.z);
-        for (int k = 0; k < 4; ++k) {
-          const Face f = sorted(last[(k + 1) % 4], last[(k + 2) % 4], last[(k + 3) % 4]);
-          const std::int32_t facet = member_.facet_of_face(dt_, f[0], f[1], f[2]);
-          if (facet < 0 || on_segments_without_area(f)) continue;
-          auto kp = [&](VertexId v) {
-            const Point3& q = dt_.point(v);
-            return K::Point_3(q.x, q.y, q.z);
-          };
-          const auto side_x = CGAL::orientation(kp(f[0]), kp(f[1]), kp(f[2]), kx);
-          const auto side_in = CGAL::orientation(kp(f[0]), kp(f[1]), kp(f[2]), kp(last[k]));
-          if (side_x == CGAL::COPLANAR || side_x == side_in) continue;
-          if (in_region) return leave();
-          ++st_.rejected;
-          split_subfacet(std::uint32_t(facet), subfacet_at(std::uint32_t(facet), centroid(f), f));
-          requeue(cv);
-          return;
-        }
-        ++st_.left_unsplittable;
-        return;
-      }
-      if (left_hull) {
-        ++st_.left_unsplittable;
-        return;
-      }
+    const Beyond past = beyond(cv, x);
+    if (past.facet >= 0) {
+      if (in_region) return leave();
+      ++st_.rejected;
+      const auto f = std::uint32_t(past.facet);
+      split_subfacet(f, subfacet_at(f, centroid(past.face), past.face));
+      requeue(cv);
+      return;
+    }
+    if (past.hull) {
+      ++st_.left_unsplittable;
+      return;
     }
     if (in_region) {
-      // The adaptive rule needs only whether x would be rejected: the conflict zone is searched
-      // until the first reason (in the collar region zones run to hundreds of cells, arcs and
-      // cap points lying on common spheres; measured on spike-10-10.smesh: 380 on average
-      // against 32 outside). The reasons are those below, found in any order.
-      bool rejected = false, infinite = false, any = false;
-      ++epoch_;
-      facet_faces_.clear();
-      std::vector<std::pair<std::uint32_t, std::size_t>> at;
-      dt_.for_each_conflict_cell(x, cv[0], [&](const CellVertices& c, bool inf) {
-        if (inf) {
-          infinite = true;
-          return true;
-        }
-        any = true;
-        for (VertexId u : c) {
-          if (u >= seen_.size()) seen_.resize(u + 1024, 0);
-          if (seen_[u] == epoch_) continue;
-          seen_[u] = epoch_;
-          if (encroached_subsegment_at(x, u, at) || encroached_arc_at(x, u))
-            return !(rejected = true);
-        }
-        for (int k = 0; k < 4; ++k) {
-          const Face f = sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]);
-          if (member_.facet_of_face(dt_, f[0], f[1], f[2]) < 0 || on_segments_without_area(f))
-            continue;
-          if (facet_faces_.count(f) ||
-              encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2])))
-            return !(rejected = true);
-          facet_faces_.insert(f);
-        }
-        return true;
-      });
-      if (rejected) return leave();
-      if (!any || infinite) {
+      // The adaptive rule needs only whether x would be rejected (see first_rejection).
+      switch (first_rejection(x, cv[0])) {
+      case Rejection::rejected:
+        return leave();
+      case Rejection::unsplittable:
         ++st_.left_unsplittable;
         return;
+      case Rejection::none:
+        break;
       }
       if (put(x, {VertexKind::free, -1, 0}, cv[0]) != delaunay::none) ++st_.circumcentres;
       return;
@@ -779,6 +711,98 @@ private:
       return;
     }
     if (put(x, {VertexKind::free, -1, 0}, cv[0]) != delaunay::none) ++st_.circumcentres;
+  }
+
+  // Where the walk from cv's centroid to x (CGAL's segment traverser) meets the boundary: the
+  // first face on a facet it crosses (Shewchuk's and TetGen's rule: x lies beyond that subfacet,
+  // which is split instead); when x is beyond the convex hull, the face on a facet of the walk's
+  // last cell that x lies beyond (the domain's boundary there), or `hull` alone when there is none.
+  struct Beyond {
+    std::int32_t facet = -1;
+    Face face{};
+    bool hull = false;
+  };
+  Beyond beyond(const CellVertices& cv, const Point3& x) const {
+    Beyond out;
+    const Point3 g = mul(0.25, add(add(dt_.point(cv[0]), dt_.point(cv[1])),
+                                   add(dt_.point(cv[2]), dt_.point(cv[3]))));
+    bool left_hull = false;
+    const auto path = dt_.cells_along(g, x, cv[0], 100000, &left_hull);
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+      Face shared{};
+      int n = 0;
+      for (VertexId v : path[k])
+        if (std::find(path[k + 1].begin(), path[k + 1].end(), v) != path[k + 1].end() && n < 3)
+          shared[n++] = v;
+      if (n != 3) continue;
+      std::sort(shared.begin(), shared.end());
+      const std::int32_t facet = member_.facet_of_face(dt_, shared[0], shared[1], shared[2]);
+      if (facet < 0 || on_segments_without_area(shared)) continue;
+      out.facet = facet;
+      out.face = shared;
+      return out;
+    }
+    out.hull = left_hull;
+    if (!left_hull || path.empty()) return out;
+    const CellVertices& last = path.back();
+    const K::Point_3 kx(x.x, x.y, x.z);
+    auto kp = [&](VertexId v) {
+      const Point3& q = dt_.point(v);
+      return K::Point_3(q.x, q.y, q.z);
+    };
+    for (int k = 0; k < 4; ++k) {
+      const Face f = sorted(last[(k + 1) % 4], last[(k + 2) % 4], last[(k + 3) % 4]);
+      const std::int32_t facet = member_.facet_of_face(dt_, f[0], f[1], f[2]);
+      if (facet < 0 || on_segments_without_area(f)) continue;
+      const auto side_x = CGAL::orientation(kp(f[0]), kp(f[1]), kp(f[2]), kx);
+      const auto side_in = CGAL::orientation(kp(f[0]), kp(f[1]), kp(f[2]), kp(last[k]));
+      if (side_x == CGAL::COPLANAR || side_x == side_in) continue;
+      out.facet = facet;
+      out.face = f;
+      return out;
+    }
+    return out;
+  }
+
+  // Whether inserting x (not beyond a facet) would be rejected: it encroaches a subsegment or an
+  // arc at a vertex of its conflict zone, or a subfacet on the zone, or the zone holds a face on
+  // a facet between two of its cells; `unsplittable` when the zone is empty or unbounded. The
+  // zone is searched only until the first reason: where this is asked (the collar region, and
+  // slivers) zones run to hundreds of cells, arcs and cap points lying on common spheres
+  // (measured on spike-10-10.smesh: 380 on average against 32 outside the region).
+  enum class Rejection { none, rejected, unsplittable };
+  Rejection first_rejection(const Point3& x, VertexId start) {
+    bool rejected = false, infinite = false, any = false;
+    ++epoch_;
+    facet_faces_.clear();
+    std::vector<std::pair<std::uint32_t, std::size_t>> at;
+    dt_.for_each_conflict_cell(x, start, [&](const CellVertices& c, bool inf) {
+      if (inf) {
+        infinite = true;
+        return true;
+      }
+      any = true;
+      for (VertexId u : c) {
+        if (u >= seen_.size()) seen_.resize(u + 1024, 0);
+        if (seen_[u] == epoch_) continue;
+        seen_[u] = epoch_;
+        if (encroached_subsegment_at(x, u, at) || encroached_arc_at(x, u))
+          return !(rejected = true);
+      }
+      for (int k = 0; k < 4; ++k) {
+        const Face f = sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]);
+        if (member_.facet_of_face(dt_, f[0], f[1], f[2]) < 0 || on_segments_without_area(f))
+          continue;
+        if (facet_faces_.count(f) ||
+            encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2])))
+          return !(rejected = true);
+        facet_faces_.insert(f);
+      }
+      return true;
+    });
+    if (rejected) return Rejection::rejected;
+    if (!any || infinite) return Rejection::unsplittable;
+    return Rejection::none;
   }
 
   // The subfacet of facet f (a triangle of its plane triangulation) holding x, a point of f; the

@@ -68,12 +68,22 @@ double triangle_distance(const Point3& x, const Point3& a, const Point3& b, cons
   return dist(x, {a.x + ab.x * v + ac.x * w, a.y + ab.y * v + ac.y * w, a.z + ab.z * v + ac.z * w});
 }
 
+using Progress = std::function<void(const char*, std::size_t, std::size_t)>;
+
+// Reports `done` of `total` to `progress` every 2^15 elements, so that the callback costs
+// nothing measurable; the caller throttles what it prints.
+void tick(const Progress& progress, const char* check, std::size_t done, std::size_t total) {
+  if (progress && (done & 0x7fff) == 0) progress(check, done, total);
+}
+
 // ---- (a) Delaunay ---------------------------------------------------------------------------
 
-void check_delaunay(const TetMesh& mesh, const KTree& tree, DelaunayVerdict& v) {
+void check_delaunay(const TetMesh& mesh, const KTree& tree, const Progress& progress,
+                    DelaunayVerdict& v) {
   v.tets = mesh.tets.size();
   std::vector<KPoint> near;
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    tick(progress, "Delaunay", t, mesh.tets.size());
     const auto& c = mesh.tets[t];
     const K::Point_3 p[4] = {kp(mesh.points[c[0]]), kp(mesh.points[c[1]]), kp(mesh.points[c[2]]),
                              kp(mesh.points[c[3]])};
@@ -367,11 +377,13 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
 
 // ---- (c) quality ----------------------------------------------------------------------------
 
-void report_quality(const TetMesh& mesh, double mu, const CollarRegion& region, QualityReport& q) {
+void report_quality(const TetMesh& mesh, double mu, const CollarRegion& region,
+                    const Progress& progress, QualityReport& q) {
   const auto& P = mesh.points;
   q.mu = mu;
   q.collar_known = true;
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    tick(progress, "quality", t, mesh.tets.size());
     const auto& c = mesh.tets[t];
     const Point3 p[4] = {P[c[0]], P[c[1]], P[c[2]], P[c[3]]};
     // A flat tetrahedron has no circumsphere: its ratio is infinite; (a) counts it.
@@ -399,21 +411,10 @@ void report_quality(const TetMesh& mesh, double mu, const CollarRegion& region, 
       q.worst = fmt::format("tetrahedron {} ({} {} {} {}) at {}: radius-edge {:.6g}", t, c[0], c[1],
                             c[2], c[3], str(p[0]), ratio);
     }
-    // Dihedral angles at the six edges, from the outward face normals.
-    Point3 n[4];
-    for (int k = 0; k < 4; ++k) {
-      const Point3 &a = p[(k + 1) % 4], &b = p[(k + 2) % 4], &d = p[(k + 3) % 4];
-      Point3 m = cross(sub(b, a), sub(d, a));
-      if (dot(m, sub(p[k], a)) > 0) m = {-m.x, -m.y, -m.z}; // away from the opposite corner
-      const double l = norm(m);
-      n[k] = l > 0 ? Point3{m.x / l, m.y / l, m.z / l} : Point3{0, 0, 0};
+    for (double angle : dihedral_angles_deg(p[0], p[1], p[2], p[3])) {
+      q.min_dihedral_deg = std::min(q.min_dihedral_deg, angle);
+      q.max_dihedral_deg = std::max(q.max_dihedral_deg, angle);
     }
-    for (int a = 0; a < 4; ++a)
-      for (int b = a + 1; b < 4; ++b) {
-        const double angle = 180 - std::acos(std::clamp(dot(n[a], n[b]), -1.0, 1.0)) * 180 / M_PI;
-        q.min_dihedral_deg = std::min(q.min_dihedral_deg, angle);
-        q.max_dihedral_deg = std::max(q.max_dihedral_deg, angle);
-      }
   }
   q.fraction_above_mu = mesh.tets.empty() ? 0 : double(q.above_mu) / double(mesh.tets.size());
 }
@@ -428,7 +429,8 @@ struct Feature {
 };
 
 void report_grading(const Plc& plc, const std::vector<std::vector<std::array<PointId, 3>>>& tri,
-                    const TetMesh& mesh, const KTree& tree, double limit, GradingReport& g) {
+                    const TetMesh& mesh, const KTree& tree, double limit, const Progress& progress,
+                    GradingReport& g) {
   std::vector<Feature> features;
   for (std::uint32_t i = 0; i < plc.points.size(); ++i)
     features.push_back({0, i, {i}});
@@ -474,6 +476,7 @@ void report_grading(const Plc& plc, const std::vector<std::vector<std::array<Poi
   ratios.reserve(mesh.points.size());
   std::vector<std::pair<double, std::size_t>> d(features.size());
   for (std::size_t v = 0; v < mesh.points.size(); ++v) {
+    tick(progress, "grading", v, mesh.points.size());
     const Point3& x = mesh.points[v];
     for (std::size_t k = 0; k < features.size(); ++k)
       d[k] = {distance(features[k], x), k};
@@ -551,7 +554,8 @@ MeshVerdict check_mesh(const Plc& plc,
   const double tol = options.on_tolerance * box.diagonal();
   KTree tree;
   verify_detail::fill(tree, mesh.points);
-  check_delaunay(mesh, tree, v.delaunay);
+  check_delaunay(mesh, tree, options.progress, v.delaunay);
+  if (options.progress) options.progress("conformity", 0, 0);
   std::vector<std::vector<std::uint32_t>> seg_vertices(plc.segments.size());
   check_conformity(seg_vertices, plc, facet_triangles, mesh, tol, options.max_relative_error,
                    v.conformity);
@@ -574,8 +578,9 @@ MeshVerdict check_mesh(const Plc& plc,
   }
   v.quality.sharp = small_angles(plc, facet_triangles);
   const CollarRegion region = CollarRegion::of(plc, v.quality.sharp, seg_points);
-  report_quality(mesh, options.mu, region, v.quality);
-  report_grading(plc, facet_triangles, mesh, tree, options.lfs_brute_force_limit, v.grading);
+  report_quality(mesh, options.mu, region, options.progress, v.quality);
+  report_grading(plc, facet_triangles, mesh, tree, options.lfs_brute_force_limit, options.progress,
+                 v.grading);
   v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return v;
 }

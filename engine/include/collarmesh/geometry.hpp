@@ -132,4 +132,38 @@ inline double radius_edge_ratio(const Point3& a, const Point3& b, const Point3& 
   return std::isfinite(r) ? r : HUGE_VAL;
 }
 
+/// The six dihedral angles of tetrahedron abcd, degrees, at edges ab, ac, ad, bc, bd, cd; from
+/// the faces' normals in double precision, so that a tetrahedron flat but for rounding has
+/// angles of about 0 and 180 (a shape measure, not a decision).
+inline std::array<double, 6> dihedral_angles_deg(const Point3& a, const Point3& b, const Point3& c,
+                                                 const Point3& d) {
+  using namespace geom;
+  const Point3 p[4] = {a, b, c, d};
+  Point3 n[4]; // outward unit normal of the face opposite corner k
+  for (int k = 0; k < 4; ++k) {
+    const Point3 &x = p[(k + 1) % 4], &y = p[(k + 2) % 4], &z = p[(k + 3) % 4];
+    Point3 m = cross(sub(y, x), sub(z, x));
+    if (dot(m, sub(p[k], x)) > 0) m = {-m.x, -m.y, -m.z};
+    const double l = norm(m);
+    n[k] = l > 0 ? Point3{m.x / l, m.y / l, m.z / l} : Point3{0, 0, 0};
+  }
+  // The edge ij lies on the faces opposite the other two corners k, l.
+  constexpr int opposite[6][2] = {{2, 3}, {1, 3}, {1, 2}, {0, 3}, {0, 2}, {0, 1}};
+  std::array<double, 6> out{};
+  for (int e = 0; e < 6; ++e) {
+    const double c = std::fmax(-1.0, std::fmin(1.0, dot(n[opposite[e][0]], n[opposite[e][1]])));
+    out[e] = 180 - std::acos(c) * 180 / M_PI;
+  }
+  return out;
+}
+
+/// The smallest dihedral angle of tetrahedron abcd, degrees (dihedral_angles_deg).
+inline double min_dihedral_deg(const Point3& a, const Point3& b, const Point3& c, const Point3& d) {
+  const auto angles = dihedral_angles_deg(a, b, c, d);
+  double m = angles[0];
+  for (double x : angles)
+    m = std::fmin(m, x);
+  return m;
+}
+
 } // namespace collarmesh
