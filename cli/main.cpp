@@ -153,6 +153,12 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   verify
+      ->add_option("--sliver-angle", vo.check.sliver_deg,
+                   "The quality report counts tetrahedra with a dihedral angle below this "
+                   "(degrees) as slivers")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 70.5));
+  verify
       ->add_option("--on-tolerance", vo.check.on_tolerance,
                    "A mesh vertex within this fraction of the diagonal of a facet's plane or a "
                    "segment lies on it")
@@ -187,6 +193,11 @@ int main(int argc, char** argv) {
                    "own)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  mesh->add_option("--min-dihedral", mo.refine.min_dihedral_deg,
+                   "Slivers: tetrahedra with a dihedral angle below this (degrees) are removed "
+                   "where a free vertex can do it without touching the boundary (0: not tried)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 30.0));
   mesh->add_option("--max-points", mo.refine.max_points,
                    "Vertex guard: stop (exit 7) when the mesh would pass this many vertices")
       ->capture_default_str()

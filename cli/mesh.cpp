@@ -37,6 +37,10 @@ json stats_json(const RefineStats& s) {
           {"left_unsplittable", s.left_unsplittable},
           {"left_stuck", s.left_stuck},
           {"flat_split", s.flat_split},
+          {"slivers_found", s.slivers_found},
+          {"sliver_points", s.sliver_points},
+          {"slivers_rejected", s.slivers_rejected},
+          {"slivers_left", s.slivers_left},
           {"subfacets_rescanned", s.subfacets_rescanned},
           {"rescans", s.rescans},
           {"arcs_replaced", s.arcs_replaced},
@@ -122,7 +126,7 @@ int mesh_command(MeshOptions options, bool as_json) {
 
   // Quality of what was written, and where the poor tetrahedra are.
   std::size_t above = 0, above_in_collar = 0;
-  double worst = 0;
+  double worst = 0, least_dihedral = 180;
   std::vector<std::vector<Point3>> seg_points;
   for (const auto& gs : c.groomed.segments)
     seg_points.push_back(gs.points);
@@ -131,6 +135,9 @@ int mesh_command(MeshOptions options, bool as_json) {
     const double r = robust_radius_edge_ratio(mesh.points[t[0]], mesh.points[t[1]],
                                               mesh.points[t[2]], mesh.points[t[3]]);
     worst = std::max(worst, r);
+    least_dihedral =
+        std::min(least_dihedral, min_dihedral_deg(mesh.points[t[0]], mesh.points[t[1]],
+                                                  mesh.points[t[2]], mesh.points[t[3]]));
     if (r > options.groom.params.mu) ++above;
     if (r > options.groom.params.mu) {
       const auto& p = mesh.points;
@@ -144,6 +151,7 @@ int mesh_command(MeshOptions options, bool as_json) {
   if (options.verify) {
     MeshCheckOptions mo;
     mo.mu = options.groom.params.mu;
+    mo.sliver_deg = options.refine.min_dihedral_deg > 0 ? options.refine.min_dihedral_deg : 5;
     if (progress) mo.progress = verify_progress_line();
     verdict = check_mesh(c.groomed.plc, tri, mesh, mo);
     if (progress) fmt::print(stderr, "\r\033[K");
@@ -163,7 +171,8 @@ int mesh_command(MeshOptions options, bool as_json) {
     j["quality"] = {{"above_mu", above},
                     {"fraction_above_mu", fraction},
                     {"above_mu_in_collar", above_in_collar},
-                    {"max_radius_edge", worst}};
+                    {"max_radius_edge", worst},
+                    {"min_dihedral_deg", least_dihedral}};
     j["refine"] = stats_json(st);
     j["domain"] = {{"components", st.domain.components},
                    {"flat_on_facet", st.domain.flat_on_facet},
@@ -179,13 +188,17 @@ int mesh_command(MeshOptions options, bool as_json) {
                      {"conformity", verdict.conformity.holds},
                      {"facets_failing", verdict.conformity.facets_failing},
                      {"segments_failing", verdict.conformity.segments_failing},
+                     {"min_dihedral_deg", verdict.quality.min_dihedral_deg},
+                     {"slivers", verdict.quality.slivers},
+                     {"slivers_in_collar", verdict.quality.slivers_in_collar},
                      {"summary", verdict.summary()}};
     std::puts(j.dump(2).c_str());
   } else {
     fmt::print("{}: {} vertices, {} tetrahedra, {:.3g}% above mu = {:g} ({} of {} in the collar "
-               "region), {:.2f} s -> {}\n",
+               "region), least dihedral angle {:.3g} deg, {:.2f} s -> {}\n",
                options.groom.inspect.file, mesh.points.size(), mesh.tets.size(), 100 * fraction,
-               options.groom.params.mu, above_in_collar, above, seconds, options.output);
+               options.groom.params.mu, above_in_collar, above, least_dihedral, seconds,
+               options.output);
     if (options.verify) fmt::print("{}", verdict.summary());
   }
   if (options.verify && !verdict.holds()) {

@@ -95,6 +95,9 @@ json to_json(const VerifyResult& r) {
                   {"worst", v.quality.worst},
                   {"min_dihedral_deg", v.quality.min_dihedral_deg},
                   {"max_dihedral_deg", v.quality.max_dihedral_deg},
+                  {"sliver_deg", v.quality.sliver_deg},
+                  {"slivers", v.quality.slivers},
+                  {"slivers_in_collar", v.quality.slivers_in_collar},
                   {"above_mu_in_collar", v.quality.above_mu_in_collar},
                   {"first_above_mu_outside_collar", v.quality.first_outside_collar},
                   {"sharp_segments", v.quality.sharp.sharp_segments},
@@ -134,6 +137,10 @@ void print_text(const VerifyResult& r, std::FILE* out) {
              q.sharp.sharp_points);
   if (!q.first_outside_collar.empty())
     fmt::print(out, "      first above mu outside the collar region: {}\n", q.first_outside_collar);
+  fmt::print(out,
+             "      slivers: {} tetrahedra with a dihedral angle below {:g} deg ({} in the collar "
+             "region)\n",
+             q.slivers, q.sliver_deg, q.slivers_in_collar);
   fmt::print(out, "      radius-edge");
   for (std::size_t b = 0; b < q.histogram.size(); ++b)
     fmt::print(out, "  [{:g},{}): {}", QualityReport::bin_lows[b],

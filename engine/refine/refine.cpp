@@ -21,6 +21,7 @@
 #include <optional>
 #include <queue>
 #include <set>
+#include <tuple>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -132,13 +133,27 @@ public:
       drain();
       again = dt_.size() != before;
     }
+    // Phase 3: slivers, which a radius-edge bound does not see (four nearly cocircular corners:
+    // a collar is mirror-symmetric about each segment, and mirror pairs of points make isosceles
+    // trapezoids, flat but for rounding).
+    if (o_.min_dihedral_deg > 0) remove_slivers();
     // Flat tetrahedra on a facet with the domain on both sides (an internal facet) would leave a
     // crack between two triangulations of the facet when dropped: split them in the plane.
     for (int round = 0; round < 16 && split_flat_on_internal_facets() > 0; ++round) {
       conform();
       drain();
     }
-    st_.left_in_collar = left_.size();
+    // Those left and still standing (the sliver phase's insertions may have removed some of
+    // them, and left others), each once.
+    std::set<CellVertices> still_left;
+    for (const auto& cv : left_) {
+      const auto tag = dt_.cell_tag(cv);
+      if (!tag || *tag == 0 || !poor(cv, *tag)) continue;
+      CellVertices key = cv;
+      std::sort(key.begin(), key.end());
+      still_left.insert(key);
+    }
+    st_.left_in_collar = still_left.size();
     for (const auto& cv : stuck_) {
       const auto tag = dt_.cell_tag(cv);
       if (tag && *tag > 0 && poor(cv, *tag)) ++st_.left_stuck;
@@ -568,6 +583,76 @@ private:
     tet_q_.push({std::isfinite(r) ? r : 1e300, cv, ref});
   }
 
+  // --- slivers ---------------------------------------------------------------------------------
+
+  static constexpr int kSliverAttempts = 4;
+  bool sliver(const CellVertices& cv, std::uint32_t tag, double* angle = nullptr) const {
+    if (tag == 0 || member_.on_one_facet(dt_, cv)) return false;
+    const double a =
+        min_dihedral_deg(dt_.point(cv[0]), dt_.point(cv[1]), dt_.point(cv[2]), dt_.point(cv[3]));
+    if (angle != nullptr) *angle = a;
+    return a < o_.min_dihedral_deg;
+  }
+
+  // Rounds over the domain's slivers, smallest angle first, each tried at most
+  // kSliverAttempts times over all rounds, by the rules of phase 2 (improve_by); conformity and
+  // quality are restored after each, as in phase 2. The rounds stop when one inserts nothing, and
+  // after 8: a radius-edge bound has a termination argument, a dihedral bound does not
+  // (Shewchuk 1998; CGAL's Mesh_3 and TetGen bound slivers by optimisation, which would give up
+  // exact Delaunay), so this phase is bounded by counts, and verify reports what is left.
+  void remove_slivers() {
+    phase_ = "slivers";
+    std::map<CellVertices, int> tried;
+    for (int round = 0; round < 8; ++round) {
+      std::vector<std::tuple<double, CellVertices, delaunay::Delaunay::CellRef>> found;
+      dt_.for_each_cell(
+          [&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef ref) {
+            double a = 0;
+            if (sliver(cv, tag, &a)) found.emplace_back(a, cv, ref);
+          });
+      if (round == 0) st_.slivers_found = found.size();
+      std::sort(found.begin(), found.end(),
+                [](const auto& x, const auto& y) { return std::get<0>(x) < std::get<0>(y); });
+      std::size_t inserted = 0;
+      for (const auto& [a, cv, ref] : found) {
+        CellVertices key = cv;
+        std::sort(key.begin(), key.end());
+        if (++tried[key] > kSliverAttempts) continue;
+        const auto tag = dt_.cell_tag(cv, ref);
+        if (!tag || !sliver(cv, *tag)) continue; // gone with an earlier insertion
+        if (!improve_sliver(cv)) continue;
+        ++inserted;
+        conform();
+        drain();
+      }
+      if (inserted == 0) break;
+    }
+    dt_.for_each_cell([&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef) {
+      if (sliver(cv, tag)) ++st_.slivers_left;
+    });
+  }
+
+  // The centre of the circumcircle of cv's largest face: strictly inside cv's circumsphere (it
+  // is the sphere centre's foot on that face's plane), so inserting it removes cv; and stable
+  // where cv's own circumcentre is not (four corners near one circle leave the sphere's centre
+  // anywhere along the circle's axis).
+  bool improve_sliver(const CellVertices& cv) {
+    Face best{};
+    double area = -1;
+    for (int k = 0; k < 4; ++k) {
+      const Face f = sorted(cv[(k + 1) % 4], cv[(k + 2) % 4], cv[(k + 3) % 4]);
+      const double a2 =
+          norm(cross(sub(dt_.point(f[1]), dt_.point(f[0])), sub(dt_.point(f[2]), dt_.point(f[0]))));
+      if (a2 > area) area = a2, best = f;
+    }
+    const Point3 x =
+        collarmesh::circumcentre(dt_.point(best[0]), dt_.point(best[1]), dt_.point(best[2]));
+    if (!is_finite(x)) return false;
+    const std::size_t before = dt_.size();
+    improve_by(cv, x, true);
+    return dt_.size() != before;
+  }
+
   // Splits the flat tetrahedra on a facet that have domain cells on both sides of it, at the
   // circumcentre of their largest face (rules of split_subfacet). Answers how many it split.
   std::size_t split_flat_on_internal_facets() {
@@ -634,22 +719,41 @@ private:
       ++st_.left_unsplittable;
       return;
     }
-    // The adaptive rule: a circumcentre in the collar region that would be rejected (it
-    // encroaches, or lies beyond, a protected element) leaves its tetrahedron; one that would
-    // not is inserted like any other.
+    improve_by(cv, x, false);
+  }
+
+  // Inserts x to remove cv, by the rules of phase 2: unless x lies beyond a subfacet or would
+  // encroach a subsegment, an arc or a subfacet, which is then split instead (and a poor cv is
+  // queued again). The adaptive rule: when x lies in the collar region, cv is left instead of
+  // splitting anything; an x there that nothing rejects is inserted like any other. For a
+  // sliver, the rounds of remove_slivers try it again instead of the queue.
+  void improve_by(const CellVertices& cv, const Point3& x, bool for_sliver) {
     const bool in_region = region_.contains(x);
-    auto leave = [&]() { left_.push_back(cv); };
+    auto leave = [&]() {
+      if (!for_sliver) left_.push_back(cv);
+    };
+    auto count_rejected = [&]() { ++(for_sliver ? st_.slivers_rejected : st_.rejected); };
+    auto count_unsplittable = [&]() {
+      if (!for_sliver) ++st_.left_unsplittable;
+    };
+    auto again = [&]() {
+      if (!for_sliver) requeue(cv);
+    };
+    auto insert = [&]() {
+      if (put(x, {VertexKind::free, -1, 0}, cv[0]) != delaunay::none)
+        ++(for_sliver ? st_.sliver_points : st_.circumcentres);
+    };
     const Beyond past = beyond(cv, x);
     if (past.facet >= 0) {
       if (in_region) return leave();
-      ++st_.rejected;
+      count_rejected();
       const auto f = std::uint32_t(past.facet);
       split_subfacet(f, subfacet_at(f, centroid(past.face), past.face));
-      requeue(cv);
+      again();
       return;
     }
     if (past.hull) {
-      ++st_.left_unsplittable;
+      count_unsplittable();
       return;
     }
     if (in_region) {
@@ -658,18 +762,18 @@ private:
       case Rejection::rejected:
         return leave();
       case Rejection::unsplittable:
-        ++st_.left_unsplittable;
+        count_unsplittable();
         return;
       case Rejection::none:
         break;
       }
-      if (put(x, {VertexKind::free, -1, 0}, cv[0]) != delaunay::none) ++st_.circumcentres;
+      insert();
       return;
     }
     std::size_t infinite = 0;
     const auto cells = dt_.conflict_cell_list(x, cv[0], &infinite);
     if (cells.empty()) {
-      ++st_.left_unsplittable;
+      count_unsplittable();
       return;
     }
     std::vector<VertexId> zone;
@@ -679,8 +783,8 @@ private:
     zone.erase(std::unique(zone.begin(), zone.end()), zone.end());
 
     if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, zone)) {
-      ++st_.rejected;
-      requeue(cv);
+      count_rejected();
+      again();
       return;
     }
     // Subfacets the insertion would remove (a face of two conflict cells) or encroach.
@@ -700,17 +804,17 @@ private:
       const std::int32_t facet = member_.facet_of_face(dt_, f[0], f[1], f[2]);
       if (facet < 0 || on_segments_without_area(f)) continue;
       if (n == 2 || encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2]))) {
-        ++st_.rejected;
+        count_rejected();
         split_subfacet(std::uint32_t(facet), subfacet_at(std::uint32_t(facet), centroid(f), f));
-        requeue(cv);
+        again();
         return;
       }
     }
     if (infinite > 0) {
-      ++st_.left_unsplittable;
+      count_unsplittable();
       return;
     }
-    if (put(x, {VertexKind::free, -1, 0}, cv[0]) != delaunay::none) ++st_.circumcentres;
+    insert();
   }
 
   // Where the walk from cv's centroid to x (CGAL's segment traverser) meets the boundary: the

@@ -377,10 +377,11 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
 
 // ---- (c) quality ----------------------------------------------------------------------------
 
-void report_quality(const TetMesh& mesh, double mu, const CollarRegion& region,
+void report_quality(const TetMesh& mesh, double mu, double sliver_deg, const CollarRegion& region,
                     const Progress& progress, QualityReport& q) {
   const auto& P = mesh.points;
   q.mu = mu;
+  q.sliver_deg = sliver_deg;
   q.collar_known = true;
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
     tick(progress, "quality", t, mesh.tets.size());
@@ -411,9 +412,17 @@ void report_quality(const TetMesh& mesh, double mu, const CollarRegion& region,
       q.worst = fmt::format("tetrahedron {} ({} {} {} {}) at {}: radius-edge {:.6g}", t, c[0], c[1],
                             c[2], c[3], str(p[0]), ratio);
     }
+    double least = 180;
     for (double angle : dihedral_angles_deg(p[0], p[1], p[2], p[3])) {
-      q.min_dihedral_deg = std::min(q.min_dihedral_deg, angle);
+      least = std::min(least, angle);
       q.max_dihedral_deg = std::max(q.max_dihedral_deg, angle);
+    }
+    q.min_dihedral_deg = std::min(q.min_dihedral_deg, least);
+    if (least < sliver_deg) {
+      ++q.slivers;
+      // The centroid: a sliver's circumcentre is ill-conditioned.
+      const Point3 g = mul(0.25, add(add(p[0], p[1]), add(p[2], p[3])));
+      if (region.contains(g)) ++q.slivers_in_collar;
     }
   }
   q.fraction_above_mu = mesh.tets.empty() ? 0 : double(q.above_mu) / double(mesh.tets.size());
@@ -578,7 +587,7 @@ MeshVerdict check_mesh(const Plc& plc,
   }
   v.quality.sharp = small_angles(plc, facet_triangles);
   const CollarRegion region = CollarRegion::of(plc, v.quality.sharp, seg_points);
-  report_quality(mesh, options.mu, region, options.progress, v.quality);
+  report_quality(mesh, options.mu, options.sliver_deg, region, options.progress, v.quality);
   report_grading(plc, facet_triangles, mesh, tree, options.lfs_brute_force_limit, options.progress,
                  v.grading);
   v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

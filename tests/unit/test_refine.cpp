@@ -154,6 +154,37 @@ TEST(Refine, WedgeOfOneDegreeLeavesPoorTetrahedraInTheCollarRegion) {
       << v.quality.first_outside_collar;
 }
 
+double smallest_dihedral(const TetMesh& m) {
+  double least = 180;
+  for (const auto& t : m.tets)
+    least = std::min(
+        least, min_dihedral_deg(m.points[t[0]], m.points[t[1]], m.points[t[2]], m.points[t[3]]));
+  return least;
+}
+
+// Phase 3: the cube's mesh has slivers below 5 degrees that the radius-edge bound does not see
+// (nearly cocircular corners: the collar is mirror-symmetric about each edge); the sliver phase
+// removes them, and the mesh stays Delaunay, conforming and within mu.
+TEST(Refine, SliverPhaseRemovesTheCubesSlivers) {
+  Refined without;
+  RefineOptions off;
+  off.min_dihedral_deg = 0;
+  refine_soup(without, test::cube_triangles(), off);
+  EXPECT_LT(smallest_dihedral(without.mesh), 5.0);
+  EXPECT_EQ(without.stats.slivers_found, 0u);
+
+  Refined r;
+  refine_soup(r, test::cube_triangles()); // default: 5 degrees
+  EXPECT_GT(r.stats.slivers_found, 0u);
+  EXPECT_GT(r.stats.sliver_points, 0u);
+  EXPECT_EQ(r.stats.slivers_left, 0u);
+  EXPECT_GE(smallest_dihedral(r.mesh), 5.0);
+  const MeshVerdict v = check_mesh(r.a.plc(), r.tri, r.mesh);
+  EXPECT_TRUE(v.holds()) << v.summary();
+  EXPECT_EQ(v.quality.above_mu, 0u);
+  EXPECT_GE(v.quality.min_dihedral_deg, 5.0);
+}
+
 TEST(Refine, VertexGuardStopsCleanly) {
   Refined r;
   RefineOptions o;

@@ -46,6 +46,7 @@ struct MeshCheckOptions {
   double on_tolerance = 1e-12;
   double max_relative_error = 1e-9;   ///< of covered area or length, per facet and segment
   double lfs_brute_force_limit = 2e8; ///< vertices x features above which (d) is skipped
+  double sliver_deg = 5;              ///< (c) counts tetrahedra with a dihedral angle below this
   /// Called as each check starts and every few ten thousand elements within it, with the
   /// check's name ("Delaunay", "conformity", "quality", "grading"), elements done and elements
   /// in all (0 when the check has no count); may be empty.
@@ -83,6 +84,10 @@ struct QualityReport {
   double fraction_above_mu = 0;
   double max_ratio = 0;
   double min_dihedral_deg = 180, max_dihedral_deg = 0;
+  double sliver_deg = 5;
+  /// Tetrahedra with a dihedral angle below sliver_deg (a radius-edge bound does not see them);
+  /// of those, how many have their centroid in the collar region.
+  std::size_t slivers = 0, slivers_in_collar = 0;
   std::string worst; ///< the tetrahedron of largest radius-edge ratio
   bool collar_known = false;
   std::size_t above_mu_in_collar = 0; ///< of above_mu, those whose circumcentre is in the region

@@ -31,7 +31,7 @@
 namespace collarmesh {
 
 struct RefineProgress {
-  const char* phase = ""; ///< "conform" or "quality"
+  const char* phase = ""; ///< "conform", "quality" or "slivers"
   std::size_t vertices = 0;
   std::size_t queued = 0; ///< elements waiting in the queues
   double seconds = 0;
@@ -46,6 +46,10 @@ struct RefineOptions {
   /// 100k vertices with it, 1.2k without); without it those arcs are dropped and their part of
   /// the facet is refined as free area (engine/refine/README.md).
   bool rebuild_arcs = false;
+  /// Slivers: tetrahedra of the domain whose smallest dihedral angle is below this (degrees)
+  /// after the quality phase are tried by the centre of their largest face's circumcircle,
+  /// inserted only where nothing rejects it (engine/refine/README.md, phase 3); 0: no such phase.
+  double min_dihedral_deg = 5;
   std::function<void(const RefineProgress&)> progress; ///< about four times a second; may be empty
 };
 
@@ -67,6 +71,9 @@ struct RefineStats {
   /// splits made for them did not remove them); outside the collar region, so reported.
   std::size_t left_stuck = 0;
   std::size_t flat_split = 0; ///< flat tetrahedra on internal facets split in the plane
+  /// Phase 3: slivers found when it starts, their face centres inserted, those rejected (a
+  /// subsegment, arc or subfacet encroached, or a facet between), and slivers at the end.
+  std::size_t slivers_found = 0, sliver_points = 0, slivers_rejected = 0, slivers_left = 0;
   /// subfacets found missing by a scan of every facet after the conformity queue ran dry (split
   /// points that encroached, and were split instead, with no later split reaching them), and the
   /// scans that found any
