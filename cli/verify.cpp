@@ -78,7 +78,9 @@ json to_json(const VerifyResult& r) {
                      {"segments_failing", v.conformity.segments_failing},
                      {"segments_outside", v.conformity.segments_outside},
                      {"worst_segment_relative_error", v.conformity.worst_segment_error},
-                     {"worst_segment", v.conformity.worst_segment}};
+                     {"worst_segment", v.conformity.worst_segment},
+                     {"failing_facets", v.conformity.failing_facets},
+                     {"failing_segments", v.conformity.failing_segments}};
   json hist = json::object();
   for (std::size_t b = 0; b < v.quality.histogram.size(); ++b) {
     const double lo = QualityReport::bin_lows[b];

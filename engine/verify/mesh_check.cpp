@@ -325,13 +325,16 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
     }
     const double err =
         facet_area[f] > 0 ? std::fabs(covered[f] - facet_area[f]) / facet_area[f] : 1;
-    if (err > max_error) ++v.facets_failing;
+    auto says = [&]() {
+      return fmt::format("facet {}{}: area {:.17g}, covered by mesh faces {:.17g}", f,
+                         plc.facets[f].line ? fmt::format(" (line {})", plc.facets[f].line)
+                                            : std::string(),
+                         facet_area[f], covered[f]);
+    };
+    if (err > max_error && ++v.facets_failing <= 20) v.failing_facets.push_back(says());
     if (err > v.worst_facet_error || v.worst_facet.empty()) {
       v.worst_facet_error = std::max(v.worst_facet_error, err);
-      v.worst_facet = fmt::format("facet {}{}: area {:.17g}, covered by mesh faces {:.17g}", f,
-                                  plc.facets[f].line ? fmt::format(" (line {})", plc.facets[f].line)
-                                                     : std::string(),
-                                  facet_area[f], covered[f]);
+      v.worst_facet = says();
     }
   }
 
@@ -363,13 +366,15 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
     }
     const double len = dist(a, b);
     const double err = len > 0 ? std::fabs(seg_covered[s] - len) / len : 1;
-    if (err > max_error) ++v.segments_failing;
+    auto says = [&]() {
+      return fmt::format("segment {} ({} to {}): length {:.17g}, covered by mesh edges {:.17g}", s,
+                         str(plc.points[plc.segments[s].a]), str(plc.points[plc.segments[s].b]),
+                         len, seg_covered[s]);
+    };
+    if (err > max_error && ++v.segments_failing <= 20) v.failing_segments.push_back(says());
     if (err > v.worst_segment_error || v.worst_segment.empty()) {
       v.worst_segment_error = std::max(v.worst_segment_error, err);
-      v.worst_segment = fmt::format("segment {} ({} to {}): length {:.17g}, covered by mesh edges "
-                                    "{:.17g}",
-                                    s, str(plc.points[plc.segments[s].a]),
-                                    str(plc.points[plc.segments[s].b]), len, seg_covered[s]);
+      v.worst_segment = says();
     }
   }
   v.holds = v.facets_failing == 0 && v.segments_failing == 0;

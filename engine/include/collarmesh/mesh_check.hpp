@@ -73,6 +73,8 @@ struct ConformityVerdict {
   double worst_facet_error = 0;     ///< |covered - area| / area, largest over facets
   double worst_segment_error = 0;   ///< |covered - length| / length, largest over segments
   std::string worst_facet, worst_segment;
+  /// The first failing facets and segments (at most 20 each), as worst_facet says one.
+  std::vector<std::string> failing_facets, failing_segments;
 };
 
 struct QualityReport {
