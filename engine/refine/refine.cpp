@@ -632,11 +632,8 @@ private:
     });
   }
 
-  // The centre of the circumcircle of cv's largest face: strictly inside cv's circumsphere (it
-  // is the sphere centre's foot on that face's plane), so inserting it removes cv; and stable
-  // where cv's own circumcentre is not (four corners near one circle leave the sphere's centre
-  // anywhere along the circle's axis).
-  bool improve_sliver(const CellVertices& cv) {
+  // The face of cv of largest area (sorted corners).
+  Face largest_face(const CellVertices& cv) const {
     Face best{};
     double area = -1;
     for (int k = 0; k < 4; ++k) {
@@ -645,6 +642,15 @@ private:
           norm(cross(sub(dt_.point(f[1]), dt_.point(f[0])), sub(dt_.point(f[2]), dt_.point(f[0]))));
       if (a2 > area) area = a2, best = f;
     }
+    return best;
+  }
+
+  // The centre of the circumcircle of cv's largest face: strictly inside cv's circumsphere (it
+  // is the sphere centre's foot on that face's plane), so inserting it removes cv; and stable
+  // where cv's own circumcentre is not (four corners near one circle leave the sphere's centre
+  // anywhere along the circle's axis).
+  bool improve_sliver(const CellVertices& cv) {
+    const Face best = largest_face(cv);
     const Point3 x =
         collarmesh::circumcentre(dt_.point(best[0]), dt_.point(best[1]), dt_.point(best[2]));
     if (!is_finite(x)) return false;
@@ -683,14 +689,7 @@ private:
         (side > 0 ? above : below) = true;
       }
       if (!(above && below)) continue;
-      Face best{};
-      double area = -1;
-      for (int k = 0; k < 4; ++k) {
-        const Face f = sorted(cv[(k + 1) % 4], cv[(k + 2) % 4], cv[(k + 3) % 4]);
-        const double a2 = norm(
-            cross(sub(dt_.point(f[1]), dt_.point(f[0])), sub(dt_.point(f[2]), dt_.point(f[0]))));
-        if (a2 > area) area = a2, best = f;
-      }
+      const Face best = largest_face(cv);
       const std::size_t before = dt_.size();
       split_subfacet(std::uint32_t(facet), best);
       if (dt_.size() != before) ++split;
