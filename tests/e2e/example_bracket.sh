@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end: the bundled example part, made by the project, inspects as a valid PLC whose volume
 # matches OpenCASCADE's, meshes, and `verify` finds the mesh Delaunay and conforming with no
-# tetrahedron above mu = 2 (the bracket has no input angle below 90 degrees).
+# tetrahedron above mu = 2 (the bracket has no input angle below 90 degrees), and no sliver: no
+# dihedral angle below the sliver phase's default bound of 5 degrees.
 set -u
 cm=$1; maker=$2; work=$3
 mkdir -p "$work"; cd "$work" || exit 1
@@ -22,8 +23,12 @@ PY
 /usr/bin/python3 - <<'PY'
 import json, sys
 m = json.load(open("mesh.json")); v = json.load(open("verify.json"))
+q = v["quality"]
 print("bracket mesh: %d vertices, %d tetrahedra, %d above mu; verify: Delaunay %s, conforming %s, "
-      "%d above mu" % (m["counts"]["vertices"], m["counts"]["tetrahedra"], m["quality"]["above_mu"],
-                       v["delaunay"]["holds"], v["conformity"]["holds"], v["quality"]["above_mu"]))
-sys.exit(0 if v["holds"] and v["quality"]["above_mu"] == 0 else 1)
+      "%d above mu, least dihedral angle %.3g deg, %d slivers below %g deg"
+      % (m["counts"]["vertices"], m["counts"]["tetrahedra"], m["quality"]["above_mu"],
+         v["delaunay"]["holds"], v["conformity"]["holds"], q["above_mu"], q["min_dihedral_deg"],
+         q["slivers"], q["sliver_deg"]))
+sys.exit(0 if v["holds"] and q["above_mu"] == 0 and q["slivers"] == 0
+         and q["min_dihedral_deg"] >= 5 else 1)
 PY
