@@ -194,8 +194,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   mesh->add_option("--min-dihedral", mo.refine.min_dihedral_deg,
-                   "Slivers: tetrahedra with a dihedral angle below this (degrees) are removed "
-                   "where a free vertex can do it without touching the boundary (0: not tried)")
+                   "Slivers: after the quality phase, tetrahedra with a dihedral angle below this "
+                   "(degrees) are removed by the refinement's rules, outside the collar region "
+                   "(0: not tried)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 30.0));
   mesh->add_option("--max-points", mo.refine.max_points,

@@ -3,7 +3,7 @@
 // outside the collar region (collar_region.hpp). engine/refine/README.md states each rule and
 // why it keeps termination.
 //
-// Two phases on the live tetrahedralization of the collared P':
+// Three phases on the live tetrahedralization of the collared P':
 // 1. conformity: every subsegment (consecutive vertices of an input segment) must be a Delaunay
 //    edge, and every subfacet (a triangle of the 2D Delaunay triangulation of a facet's vertices,
 //    inside the facet) a Delaunay face or covered by Delaunay faces on the facet. A missing
@@ -15,6 +15,8 @@
 //    subsegment, an arc or a subfacet, or would remove a subfacet (that element is split
 //    instead, and the tetrahedron tried again). Conformity is restored after every insertion
 //    before the next tetrahedron is tried.
+// 3. slivers: tetrahedra with a dihedral angle below RefineOptions::min_dihedral_deg, by the
+//    centre of their largest face's circumcircle under the rules of 2, a bounded number of tries.
 // A subsegment split re-grooms locally (the balance of Theorem 4.2 (iii) with its neighbours)
 // and replaces the cap and join arcs of the split subsegment.
 #pragma once
@@ -47,8 +49,9 @@ struct RefineOptions {
   /// the facet is refined as free area (engine/refine/README.md).
   bool rebuild_arcs = false;
   /// Slivers: tetrahedra of the domain whose smallest dihedral angle is below this (degrees)
-  /// after the quality phase are tried by the centre of their largest face's circumcircle,
-  /// inserted only where nothing rejects it (engine/refine/README.md, phase 3); 0: no such phase.
+  /// after the quality phase are tried by the centre of their largest face's circumcircle under
+  /// the quality phase's rules: an element it encroaches is split instead, and in the collar
+  /// region the sliver is left (engine/refine/README.md, phase 3); 0: no such phase.
   double min_dihedral_deg = 5;
   std::function<void(const RefineProgress&)> progress; ///< about four times a second; may be empty
 };
