@@ -611,8 +611,11 @@ private:
             if (sliver(cv, tag, &a)) found.emplace_back(a, cv, ref);
           });
       if (round == 0) st_.slivers_found = found.size();
-      std::sort(found.begin(), found.end(),
-                [](const auto& x, const auto& y) { return std::get<0>(x) < std::get<0>(y); });
+      // Ties (mirror images have equal angles) by the corners, never by the cell's address.
+      std::sort(found.begin(), found.end(), [](const auto& x, const auto& y) {
+        return std::get<0>(x) != std::get<0>(y) ? std::get<0>(x) < std::get<0>(y)
+                                                : std::get<1>(x) < std::get<1>(y);
+      });
       std::size_t inserted = 0;
       for (const auto& [a, cv, ref] : found) {
         CellVertices key = cv;
