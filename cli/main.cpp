@@ -72,7 +72,7 @@ void add_import_options(CLI::App* sub, collarmesh::cli::InspectOptions& o, bool&
       ->check(CLI::Range(0.0, 1e-3));
   sub->add_option("--coplanar-tolerance", o.build.coplanar_tolerance,
                   "Planarity tolerance of facets and of the coplanar merge, fraction of the "
-                  "diagonal (default 1e-9; for coordinates read as 32-bit floats, at least 16 "
+                  "diagonal (default 1e-9; for coordinates read as 32-bit floats, at least 64 "
                   "float roundings of the largest coordinate); merged facets' corners are moved "
                   "onto their planes")
       ->check(CLI::Range(0.0, 1e-3));

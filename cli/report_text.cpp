@@ -46,14 +46,16 @@ void print_text(const InspectResult& r, std::FILE* out) {
       b.weld_tolerance_abs, b.coplanar_tolerance_abs,
       b.diagonal > 0 ? b.weld_tolerance_abs / b.diagonal : 0,
       b.diagonal > 0 ? b.coplanar_tolerance_abs / b.diagonal : 0);
-  if (b.weld_single_precision || b.coplanar_single_precision)
+  if (b.weld_single_precision)
     fmt::print(out,
-               "  tolerance {} raised to {:g} float roundings at the largest coordinate: the "
+               "  tolerance weld raised to {:g} float roundings at the largest coordinate: the "
                "coordinates are single precision\n",
-               b.weld_single_precision && b.coplanar_single_precision ? "weld and coplanar"
-               : b.weld_single_precision                              ? "weld"
-                                                                      : "coplanar",
                importers::kSinglePrecisionRoundings);
+  if (b.coplanar_single_precision)
+    fmt::print(out,
+               "  tolerance coplanar raised to {:g} float roundings at the largest coordinate: "
+               "the coordinates are single precision\n",
+               importers::kSinglePrecisionCoplanarRoundings);
   fmt::print(out,
              "  build     {} points welded, {} repeated corners removed, coplanar merge {}: {} "
              "polygons into facets of several, {} interior points removed, {} unused points "

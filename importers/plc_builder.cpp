@@ -161,8 +161,10 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   }
   rep.coplanar_tolerance_abs =
       options.coplanar_tolerance.value_or(kDefaultCoplanarTolerance) * rep.diagonal;
-  if (!options.coplanar_tolerance && roundings > rep.coplanar_tolerance_abs) {
-    rep.coplanar_tolerance_abs = roundings;
+  const double coplanar_roundings =
+      roundings * (kSinglePrecisionCoplanarRoundings / kSinglePrecisionRoundings);
+  if (!options.coplanar_tolerance && coplanar_roundings > rep.coplanar_tolerance_abs) {
+    rep.coplanar_tolerance_abs = coplanar_roundings;
     rep.coplanar_single_precision = true;
   }
   rep.merged_coplanar = options.merge_coplanar.value_or(!soup.is_plc);
@@ -339,6 +341,12 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     take(work[seed]);
     const PlaneEquation seed_plane = plane;
     flood(fitted);
+    // A neighbour turned away while the fitted plane was still a few members' is asked again
+    // of the plane of all of them, until none joins.
+    for (std::size_t before = 0; fitted && before != members.size();) {
+      before = members.size();
+      flood(true);
+    }
     bool from_fit = false;
     if (fitted && members.size() > 1) {
       if (std::all_of(members.begin(), members.end(),
@@ -385,7 +393,23 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   if (soup.single_precision) {
     const std::vector<Point3> original = welded;
     const double flat = kDefaultCoplanarTolerance * rep.diagonal;
-    const std::vector<double> limit(welded.size(), 2 * rep.coplanar_tolerance_abs);
+    // How far a corner may move: twice the tolerance, or a hundredth of its shortest edge. Where
+    // two of its planes meet at a tiny dihedral angle (the quads of a finely faceted gear flank,
+    // 0.06 degrees apart on cgal/pinion_small.off) their intersection is ill-conditioned and the
+    // move runs along them, tangent to the surface: the shape changes by the move times that
+    // angle, and a hundredth of an edge cannot fold a polygon.
+    std::vector<double> shortest(welded.size(), HUGE_VAL);
+    for (const WorkPolygon& w : work)
+      for (const auto& l : w.loops)
+        for (std::size_t k = 0; k < l.size(); ++k) {
+          const PointId a = l[k], b = l[(k + 1) % l.size()];
+          const double e = norm(sub(welded[a], welded[b]));
+          shortest[a] = std::min(shortest[a], e);
+          shortest[b] = std::min(shortest[b], e);
+        }
+    std::vector<double> limit(welded.size(), 2 * rep.coplanar_tolerance_abs);
+    for (std::size_t v = 0; v < welded.size(); ++v)
+      if (std::isfinite(shortest[v])) limit[v] = std::max(limit[v], kTangentialMove * shortest[v]);
     auto needs_plane = [&](const Group& g) {
       if (!g.flatten || !(norm(g.normal) > 0)) return false;
       const auto& loops = work[g.members[0]].loops;
@@ -425,11 +449,28 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         is_flat[g] = !(hi - lo > 2 * flat);
       }
       if (std::all_of(is_flat.begin(), is_flat.end(), [](char f) { return f; })) break;
+      // A facet that is not flat waits while a smaller one that is not flat shares a corner with
+      // it: a corner refused its moves by a pair of small polygons at a tiny dihedral angle
+      // leaves a large face beside them unflat too (cgal/pinion_small.off: each cap, 415
+      // triangles, was split for six corners of its teeth's quads), and splitting the small ones
+      // first frees the corner. The smallest facet not flat never waits, so each round splits one.
+      std::vector<std::size_t> smallest_unflat(welded.size(), SIZE_MAX);
+      for (std::size_t g = 0; g < groups.size(); ++g)
+        if (!is_flat[g])
+          for (auto m : groups[g].members)
+            for (PointId v : work[m].loops[0])
+              smallest_unflat[v] = std::min(smallest_unflat[v], groups[g].members.size());
+      std::vector<char> waits(groups.size(), 0);
+      for (std::size_t g = 0; g < groups.size(); ++g)
+        if (!is_flat[g])
+          for (auto m : groups[g].members)
+            for (PointId v : work[m].loops[0])
+              if (smallest_unflat[v] < groups[g].members.size()) waits[g] = 1;
       welded = original; // the split ones are merged again from the data as read
       std::vector<Group> next;
       for (std::size_t g = 0; g < groups.size(); ++g) {
         Group& group = groups[g];
-        if (is_flat[g]) {
+        if (is_flat[g] || waits[g]) {
           next.push_back(std::move(group));
           continue;
         }

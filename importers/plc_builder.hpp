@@ -20,6 +20,13 @@ constexpr double kDefaultCoplanarTolerance = 1e-9;
 /// of the largest coordinate magnitude each). In cgal/step.off, two pairs of points 3 to 4
 /// roundings apart make angles of 1.7e-5 degrees that no conforming mesh can afford.
 constexpr double kSinglePrecisionRoundings = 16;
+/// Single-precision data: a face is flat to this many float roundings. Data that went through
+/// float arithmetic before it was written holds more than one rounding: cgal/pinion_small.off's
+/// two gear faces, 415 triangles each, have corners up to 29 roundings from their fitted planes.
+constexpr double kSinglePrecisionCoplanarRoundings = 64;
+/// Single precision: a corner moved onto its facets' planes may move this fraction of its
+/// shortest edge (or twice the coplanar tolerance, if that is more).
+constexpr double kTangentialMove = 0.01;
 
 struct BuildOptions {
   /// Points closer than this, times the bounding box diagonal, are one point. Unset: 1e-10, and
@@ -30,8 +37,9 @@ struct BuildOptions {
   /// Adjacent polygons of one source whose corners lie within this distance, times the
   /// diagonal, of a facet's plane are merged into the facet; also the planarity tolerance the
   /// validator applies to facets. Unset: 1e-9, and for single-precision coordinates at least
-  /// kSinglePrecisionRoundings roundings of a float at the largest coordinate magnitude (a flat
-  /// face written as floats is flat only to that: cgal/am.off's faces, to 1.2e-7 at 1.7).
+  /// kSinglePrecisionCoplanarRoundings roundings of a float at the largest coordinate magnitude
+  /// (a flat face written as floats is flat only to that: cgal/am.off's faces, to 1.2e-7 at
+  /// 1.7).
   std::optional<double> coplanar_tolerance;
   /// Merge coplanar adjacent polygons. Unset: on for surface meshes and CAD, off for PLC files
   /// (their facets are taken as written).
