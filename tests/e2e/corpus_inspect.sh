@@ -29,5 +29,22 @@ for f in "$corpus"/testingdrafts/*.smesh "$corpus"/tetgen/*.poly "$corpus"/cgal/
       fi ;;
   esac
 done
+# Float data computed in floats before it was written: the spur gear's two faces (415 triangles
+# each, corners up to 29 float roundings off their planes) and its flank quads stay whole, and
+# no pair of triangles of a split quad leaves the 1.33-degree angles that made the groom put
+# 358878 points.
+f="$corpus/cgal/pinion_small.off"
+if [ -e "$f" ]; then
+  j="$work/pinion_small.off.json"
+  if /usr/bin/python3 - "$j" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+facets = d["counts"]["facets"]; least = d["angles"]["segment_segment"]["min_deg"]
+ok = facets <= 260 and least >= 2.5
+print(("ok" if ok else "FAIL") + f": pinion_small.off: {facets} facets (at most 260), least segment angle {least:.3g} degrees (at least 2.5)")
+sys.exit(0 if ok else 1)
+PY
+  then :; else fail=1; fi
+fi
 echo "corpus: $n files"
 exit $fail
