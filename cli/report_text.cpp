@@ -76,8 +76,8 @@ void print_text(const InspectResult& r, std::FILE* out) {
     fmt::print(
         out,
         "  build     {} corners of facets moved onto the facets' planes, by at most "
-        "{:.3g}; {} left off (the move passed twice the coplanar tolerance, or took them off "
-        "another of their planes)\n",
+        "{:.3g}; {} left off (the move passed both twice the coplanar tolerance and a hundredth "
+        "of the corner's shortest edge, or took them off another of their planes)\n",
         b.points_flattened, b.max_flatten_move, b.flatten_refused);
   if (b.facets_split_not_flat)
     fmt::print(out,

@@ -147,24 +147,23 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   rep.diagonal = box.diagonal();
   // Single-precision data is only as exact as its roundings: points closer than a few of them
   // are one point, and a face is flat only to a few of them.
-  double roundings = 0;
+  double rounding = 0; // one float rounding at the largest coordinate magnitude
   if (soup.single_precision) {
     double magnitude = 0;
     for (const auto& p : soup.points)
       magnitude = std::max({magnitude, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
-    roundings = kSinglePrecisionRoundings * std::ldexp(magnitude, -24);
+    rounding = std::ldexp(magnitude, -24);
   }
   rep.weld_tolerance_abs = options.weld_tolerance.value_or(kDefaultWeldTolerance) * rep.diagonal;
-  if (!options.weld_tolerance && roundings > rep.weld_tolerance_abs) {
-    rep.weld_tolerance_abs = roundings;
+  if (!options.weld_tolerance && kSinglePrecisionRoundings * rounding > rep.weld_tolerance_abs) {
+    rep.weld_tolerance_abs = kSinglePrecisionRoundings * rounding;
     rep.weld_single_precision = true;
   }
   rep.coplanar_tolerance_abs =
       options.coplanar_tolerance.value_or(kDefaultCoplanarTolerance) * rep.diagonal;
-  const double coplanar_roundings =
-      roundings * (kSinglePrecisionCoplanarRoundings / kSinglePrecisionRoundings);
-  if (!options.coplanar_tolerance && coplanar_roundings > rep.coplanar_tolerance_abs) {
-    rep.coplanar_tolerance_abs = coplanar_roundings;
+  if (!options.coplanar_tolerance &&
+      kSinglePrecisionCoplanarRoundings * rounding > rep.coplanar_tolerance_abs) {
+    rep.coplanar_tolerance_abs = kSinglePrecisionCoplanarRoundings * rounding;
     rep.coplanar_single_precision = true;
   }
   rep.merged_coplanar = options.merge_coplanar.value_or(!soup.is_plc);
@@ -410,6 +409,12 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     std::vector<double> limit(welded.size(), 2 * rep.coplanar_tolerance_abs);
     for (std::size_t v = 0; v < welded.size(); ++v)
       if (std::isfinite(shortest[v])) limit[v] = std::max(limit[v], kTangentialMove * shortest[v]);
+    // Calls visit(v) on every corner of every member of g (a corner shared by members, once each).
+    auto corners = [&](const Group& g, auto visit) {
+      for (auto m : g.members)
+        for (PointId v : work[m].loops[0])
+          visit(v);
+    };
     auto needs_plane = [&](const Group& g) {
       if (!g.flatten || !(norm(g.normal) > 0)) return false;
       const auto& loops = work[g.members[0]].loops;
@@ -422,15 +427,12 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         if (!needs_plane(groups[g])) continue;
         double c = 0;
         std::size_t count = 0;
-        for (auto m : groups[g].members)
-          for (PointId v : work[m].loops[0]) {
-            c += dot(groups[g].normal, welded[v]);
-            ++count;
-          }
+        corners(groups[g], [&](PointId v) {
+          c += dot(groups[g].normal, welded[v]);
+          ++count;
+        });
         c /= double(count);
-        for (auto m : groups[g].members)
-          for (PointId v : work[m].loops[0])
-            planes_of[v].push_back({groups[g].normal, c});
+        corners(groups[g], [&](PointId v) { planes_of[v].push_back({groups[g].normal, c}); });
       }
       const SnapResult snap = snap_to_planes(welded, planes_of, limit);
       rep.points_flattened = snap.moved;
@@ -441,11 +443,10 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       for (std::size_t g = 0; g < groups.size(); ++g) {
         if (!needs_plane(groups[g])) continue;
         double lo = HUGE_VAL, hi = -HUGE_VAL;
-        for (auto m : groups[g].members)
-          for (PointId v : work[m].loops[0]) {
-            lo = std::min(lo, dot(groups[g].normal, welded[v]));
-            hi = std::max(hi, dot(groups[g].normal, welded[v]));
-          }
+        corners(groups[g], [&](PointId v) {
+          lo = std::min(lo, dot(groups[g].normal, welded[v]));
+          hi = std::max(hi, dot(groups[g].normal, welded[v]));
+        });
         is_flat[g] = !(hi - lo > 2 * flat);
       }
       if (std::all_of(is_flat.begin(), is_flat.end(), [](char f) { return f; })) break;
@@ -457,15 +458,15 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       std::vector<std::size_t> smallest_unflat(welded.size(), SIZE_MAX);
       for (std::size_t g = 0; g < groups.size(); ++g)
         if (!is_flat[g])
-          for (auto m : groups[g].members)
-            for (PointId v : work[m].loops[0])
-              smallest_unflat[v] = std::min(smallest_unflat[v], groups[g].members.size());
+          corners(groups[g], [&](PointId v) {
+            smallest_unflat[v] = std::min(smallest_unflat[v], groups[g].members.size());
+          });
       std::vector<char> waits(groups.size(), 0);
       for (std::size_t g = 0; g < groups.size(); ++g)
         if (!is_flat[g])
-          for (auto m : groups[g].members)
-            for (PointId v : work[m].loops[0])
-              if (smallest_unflat[v] < groups[g].members.size()) waits[g] = 1;
+          corners(groups[g], [&](PointId v) {
+            if (smallest_unflat[v] < groups[g].members.size()) waits[g] = 1;
+          });
       welded = original; // the split ones are merged again from the data as read
       std::vector<Group> next;
       for (std::size_t g = 0; g < groups.size(); ++g) {
