@@ -2,6 +2,8 @@
 // the tetrahedralization and the PLC; it inserts nothing.
 #include "collarmesh/domain.hpp"
 
+#include "collarmesh/geometry.hpp"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
@@ -17,6 +19,7 @@ namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using delaunay::VertexKind;
+using namespace geom;
 
 K::Point_3 kp(const Point3& p) {
   return {p.x, p.y, p.z};
@@ -52,6 +55,115 @@ FacetMembership::FacetMembership(const Plc& plc,
       std::sort(l.begin(), l.end());
       l.erase(std::unique(l.begin(), l.end()), l.end());
     }
+
+  convex_.assign(plc.facets.size(), 0);
+  drop_.assign(plc.facets.size(), 2);
+  boundary_.resize(plc.facets.size());
+  for (std::uint32_t f = 0; f < plc.facets.size(); ++f) {
+    const Point3& n = plc.facets[f].normal;
+    const double ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
+    drop_[f] = ax >= ay && ax >= az ? 0 : (ay >= az ? 1 : 2);
+    // The boundary: edges of one triangle only; a corner's angle: the sum of its triangles'.
+    std::vector<std::pair<std::pair<PointId, PointId>, int>> edges;
+    std::vector<std::pair<PointId, double>> angles;
+    for (const auto& t : tri[f])
+      for (int k = 0; k < 3; ++k) {
+        const PointId a = t[k], b = t[(k + 1) % 3], c = t[(k + 2) % 3];
+        edges.push_back({{std::min(a, b), std::max(a, b)}, 1});
+        const Point3 u = sub(plc.points[b], plc.points[a]), w = sub(plc.points[c], plc.points[a]);
+        angles.push_back({a, std::acos(std::clamp(dot(u, w) / (norm(u) * norm(w)), -1.0, 1.0))});
+      }
+    std::sort(edges.begin(), edges.end());
+    std::sort(angles.begin(), angles.end());
+    std::vector<PointId> corners;
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i + 1;
+      while (j < edges.size() && edges[j].first == edges[i].first)
+        ++j;
+      if (j - i == 1) {
+        const auto [a, b] = edges[i].first;
+        const auto it = segment_of.find({a, b});
+        boundary_[f].push_back({a, b, it == segment_of.end() ? -1 : std::int32_t(it->second)});
+        corners.push_back(a);
+        corners.push_back(b);
+      }
+      i = j;
+    }
+    std::sort(corners.begin(), corners.end());
+    corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+    // Convex: one piece (as many corners as boundary edges, which one loop has, is not enough
+    // for two loops; the angle sum of one loop is (k - 2) pi, of more loops or holes larger) and
+    // every corner's angle below pi. A straight corner counts as not convex: the slower test
+    // is then exact all the same.
+    double sum = 0;
+    bool below_pi = true;
+    for (std::size_t i = 0; i < angles.size();) {
+      std::size_t j = i;
+      double a = 0;
+      for (; j < angles.size() && angles[j].first == angles[i].first; ++j)
+        a += angles[j].second;
+      if (std::binary_search(corners.begin(), corners.end(), angles[i].first)) {
+        sum += a;
+        if (!(a < M_PI - 1e-9)) below_pi = false;
+      }
+      i = j;
+    }
+    const double k = double(corners.size());
+    convex_[f] = below_pi && corners.size() == boundary_[f].size() &&
+                 std::abs(sum - (k - 2) * M_PI) < 1e-6 * k;
+  }
+}
+
+// Whether an edge of f's boundary enters the open triangle `face`, in f's plane dropped to 2D
+// (dropping a coordinate keeps the doubles, so the predicates are exact on what they see). An
+// open triangle and a segment are apart exactly when the segment's line or one of the
+// triangle's edge lines has them on its two closed sides. Boundary edges at a corner of the
+// face (by the corner's kind: an input point at an end, a vertex on that segment) are skipped:
+// such a corner lies on the edge only up to rounding.
+bool FacetMembership::boundary_enters(std::uint32_t f, const delaunay::Delaunay& dt,
+                                      const std::array<delaunay::VertexId, 3>& face) const {
+  using P2 = K::Point_2;
+  const int d = drop_[f];
+  auto flat = [d](const Point3& p) {
+    return d == 0 ? P2(p.y, p.z) : (d == 1 ? P2(p.z, p.x) : P2(p.x, p.y));
+  };
+  const P2 t[3] = {flat(dt.point(face[0])), flat(dt.point(face[1])), flat(dt.point(face[2]))};
+  const auto o = CGAL::orientation(t[0], t[1], t[2]);
+  if (o == CGAL::COLLINEAR) return false;
+  const double lo_x = std::min({t[0].x(), t[1].x(), t[2].x()});
+  const double hi_x = std::max({t[0].x(), t[1].x(), t[2].x()});
+  const double lo_y = std::min({t[0].y(), t[1].y(), t[2].y()});
+  const double hi_y = std::max({t[0].y(), t[1].y(), t[2].y()});
+  delaunay::VertexInfo in[3];
+  for (int k = 0; k < 3; ++k)
+    in[k] = dt.info(face[k]);
+  for (const BoundaryEdge& e : boundary_[f]) {
+    bool at_corner = false;
+    for (const auto& i : in)
+      at_corner = at_corner ||
+                  (i.kind == VertexKind::input_point &&
+                   (PointId(i.feature) == e.p || PointId(i.feature) == e.q)) ||
+                  (i.kind == VertexKind::on_segment && e.segment >= 0 && i.feature == e.segment);
+    if (at_corner) continue;
+    const P2 p = flat(plc_.points[e.p]), q = flat(plc_.points[e.q]);
+    if (std::max(p.x(), q.x()) < lo_x || std::min(p.x(), q.x()) > hi_x ||
+        std::max(p.y(), q.y()) < lo_y || std::min(p.y(), q.y()) > hi_y)
+      continue;
+    bool left = false, right = false;
+    for (const P2& v : t) {
+      const auto s = CGAL::orientation(p, q, v);
+      left = left || s == CGAL::LEFT_TURN;
+      right = right || s == CGAL::RIGHT_TURN;
+    }
+    if (!(left && right)) continue;
+    bool apart = false;
+    for (int k = 0; k < 3 && !apart; ++k) {
+      const P2 &u = t[k], &w = t[(k + 1) % 3];
+      apart = CGAL::orientation(u, w, p) != o && CGAL::orientation(u, w, q) != o;
+    }
+    if (!apart) return true;
+  }
+  return false;
 }
 
 const std::vector<std::uint32_t>& FacetMembership::facets_of(const delaunay::VertexInfo& in) const {
@@ -85,7 +197,8 @@ std::int32_t FacetMembership::facet_of_face(const delaunay::Delaunay& dt, delaun
   const Point3 g{(pa.x + pb.x + pc.x) / 3, (pa.y + pb.y + pc.y) / 3, (pa.z + pb.z + pc.z) / 3};
   for (std::uint32_t f : fa)
     if (std::binary_search(fb.begin(), fb.end(), f) &&
-        std::binary_search(fc.begin(), fc.end(), f) && inside_facet(f, g))
+        std::binary_search(fc.begin(), fc.end(), f) && inside_facet(f, g) &&
+        (convex_[f] || !boundary_enters(f, dt, {a, b, c})))
       return std::int32_t(f);
   return -1;
 }

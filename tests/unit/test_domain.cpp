@@ -103,3 +103,25 @@ TEST(Domain, HolesAndSeeds) {
   EXPECT_EQ(rep.kept, 0u);
   EXPECT_EQ(rep.in_holes, h.dt.number_of_cells());
 }
+
+// A face whose corners and centroid lie on a facet that is not convex may still cross a notch of
+// it (found on pinion_small.off: a face across a tooth gap, its corners on the gear face, taken
+// for a facet face; each split of "it" went to the subfacet at its centroid, ever smaller).
+TEST(Domain, FaceAcrossANotchIsOnNoFacet) {
+  Meshed m;
+  mesh_points(m, test::l_prism());
+  const FacetMembership member(m.a.plc(), m.tri);
+  // Top corners: (0,0,1) is 6, (2,0,1) 7, (2,1,1) 8, (1,1,1) 9, (1,2,1) 10, (0,2,1) 11.
+  const std::int32_t top = member.facet_of_face(m.dt, 6, 7, 8);
+  ASSERT_GE(top, 0);
+  EXPECT_NEAR(std::abs(m.a.plc().facets[top].normal.z), 1, 1e-15);
+  // Touching the reflex corner (1, 1) from inside: on the facet.
+  EXPECT_EQ(member.facet_of_face(m.dt, 6, 9, 11), top);
+  EXPECT_EQ(member.facet_of_face(m.dt, 6, 7, 9), top);
+  // (0,0), (2,0), (1,2): centroid (1, 2/3) inside the L, but the edge from (2,1) to (1,1) of the
+  // L's boundary enters it, and its edge from (2,0) to (1,2) runs across the notch.
+  EXPECT_EQ(member.facet_of_face(m.dt, 6, 7, 10), -1);
+  // The bottom facet, the same across its notch.
+  EXPECT_EQ(member.facet_of_face(m.dt, 0, 1, 4), -1);
+  EXPECT_GE(member.facet_of_face(m.dt, 0, 1, 2), 0);
+}

@@ -2,13 +2,14 @@
 // conforming Delaunay tetrahedralization are the domain, and in which region.
 //
 // A face lies on facet f when each of its corners belongs to f (an input point of f, a vertex on
-// a segment of f, a collar or facet vertex of f — the Delaunay layer's vertex kinds say which)
-// and its centroid is inside f (f's triangulation, in f's plane). Tetrahedra are flood-filled
-// across the faces on no facet. A component that reaches the convex hull through a face on no
-// facet is outside (for PLCs that close a volume); a component holding a volume hole point is a
-// hole; the others are regions: the attribute of the region seed inside, or, unseeded, numbered
-// after the largest seed attribute. The mesh keeps every facet face that bounds a kept
-// tetrahedron, with the facet's marker.
+// a segment of f, a collar or facet vertex of f — the Delaunay layer's vertex kinds say which),
+// its centroid is inside f (f's triangulation, in f's plane), and, when f is not convex, no edge
+// of f's boundary enters it (a face across a notch of f has its corners and centroid on f).
+// Tetrahedra are flood-filled across the faces on no facet. A component that reaches the convex
+// hull through a face on no facet is outside (for PLCs that close a volume); a component holding a
+// volume hole point is a hole; the others are regions: the attribute of the region seed inside, or,
+// unseeded, numbered after the largest seed attribute. The mesh keeps every facet face that bounds
+// a kept tetrahedron, with the facet's marker.
 #pragma once
 
 #include "collarmesh/delaunay.hpp"
@@ -57,9 +58,23 @@ public:
   const std::vector<std::uint32_t>& point_facets(PointId p) const { return point_facets_[p]; }
 
 private:
+  /// An edge of a facet's boundary (an edge of one triangle of its triangulation only), and the
+  /// segment it is, or -1.
+  struct BoundaryEdge {
+    PointId p, q;
+    std::int32_t segment;
+  };
+  bool boundary_enters(std::uint32_t f, const delaunay::Delaunay& dt,
+                       const std::array<delaunay::VertexId, 3>& face) const;
+
   const Plc& plc_;
   const std::vector<std::vector<std::array<PointId, 3>>>& tri_;
   std::vector<std::vector<std::uint32_t>> point_facets_, segment_facets_, single_;
+  /// Per facet: whether it is convex (every boundary corner's angle below pi: no face with its
+  /// corners on the facet can leave it), the coordinate its plane drops to 2D, and its boundary.
+  std::vector<char> convex_;
+  std::vector<int> drop_;
+  std::vector<std::vector<BoundaryEdge>> boundary_;
   std::vector<std::uint32_t> none_;
 };
 
