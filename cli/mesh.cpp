@@ -35,6 +35,7 @@ json stats_json(const RefineStats& s) {
           {"rejected", s.rejected},
           {"left_in_collar", s.left_in_collar},
           {"left_unsplittable", s.left_unsplittable},
+          {"left_beyond", s.left_beyond},
           {"left_stuck", s.left_stuck},
           {"flat_split", s.flat_split},
           {"slivers_found", s.slivers_found},

@@ -749,8 +749,18 @@ private:
     if (past.facet >= 0) {
       if (in_region) return leave();
       count_rejected();
+      // A sliver's point beyond a facet splits nothing: a sliver's circumsphere is no measure of
+      // the subfacets near it, and splits towards a corner of small angle cascaded there
+      // (pinion_small.off: 561530 subfacet splits in the sliver phase, converging on one input
+      // point). The phase has no termination argument to keep (see remove_slivers).
+      if (for_sliver) return;
       const auto f = std::uint32_t(past.facet);
-      split_subfacet(f, subfacet_at(f, centroid(past.face), past.face));
+      const Face at = subfacet_at(f, crossing(cv, x, f, past.face), past.face);
+      if (!encroached_from(cv, x, f, at)) {
+        ++st_.left_beyond;
+        return;
+      }
+      split_subfacet(f, at);
       again();
       return;
     }
@@ -817,6 +827,44 @@ private:
       return;
     }
     insert();
+  }
+
+  // Where the segment from cv's centroid to x meets the plane of `face`, a face on facet f it
+  // crosses; the face's centroid if the segment is parallel to it. The subfacet there is the one x
+  // lies beyond: `face` may be another face on f, over flat tetrahedra (four corners on f, flat
+  // but for rounding) that hold vertices of f inside it (pinion_small.off: splits at the
+  // centroid of such a face never removed it and went on at that point).
+  Point3 crossing(const CellVertices& cv, const Point3& x, std::uint32_t f,
+                  const Face& face) const {
+    const Point3 g = mul(0.25, add(add(dt_.point(cv[0]), dt_.point(cv[1])),
+                                   add(dt_.point(cv[2]), dt_.point(cv[3]))));
+    const Point3& n = plc_.facets[f].normal;
+    const double along = dot(sub(x, g), n);
+    const double t = dot(sub(dt_.point(face[0]), g), n) / along;
+    if (!std::isfinite(t) || t < 0 || t > 1) return centroid(face);
+    return add(g, mul(t, sub(x, g)));
+  }
+
+  // Whether x, or a vertex of cv off facet `facet`, encroaches its subfacet f. When x lies beyond
+  // f, the part of cv's empty circumsphere on cv's side of f's plane is the smaller cap and
+  // holds cv's vertices; where the cap's circle lies within the facet, a vertex of cv (or x)
+  // encroaches a subfacet there (Shewchuk's lemma), and splitting it makes progress: when x
+  // encroaches it, its circumradius exceeds half of cv's. A vertex on the facet encroaches none
+  // of its subfacets but by rounding (they are Delaunay in its plane). A subfacet nobody
+  // encroaches is left: splitting it does not remove cv, and the next walk crosses the smaller
+  // subfacet at the same point (measured on pinion_small.off: cascades of hundreds of thousands
+  // of subfacet splits, each about 0.7 of the last, around one point).
+  bool encroached_from(const CellVertices& cv, const Point3& x, std::uint32_t facet,
+                       const Face& f) const {
+    const Point3 &p = dt_.point(f[0]), &q = dt_.point(f[1]), &r = dt_.point(f[2]);
+    if (encroaches_subfacet(x, p, q, r)) return true;
+    for (VertexId v : cv) {
+      const auto& on = member_.facets_of(dt_.info(v));
+      if (!std::binary_search(on.begin(), on.end(), facet) &&
+          encroaches_subfacet(dt_.point(v), p, q, r))
+        return true;
+    }
+    return false;
   }
 
   // Where the walk from cv's centroid to x (CGAL's segment traverser) meets the boundary: the

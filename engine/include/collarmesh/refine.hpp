@@ -68,7 +68,11 @@ struct RefineStats {
       0;                         ///< subfacets whose circumcentre left the facet, split at centroid
   std::size_t circumcentres = 0; ///< tetrahedron circumcentres inserted
   std::size_t rejected = 0;      ///< tetrahedron circumcentres rejected (an element split instead)
-  std::size_t left_in_collar = 0;    ///< poor tetrahedra left by the adaptive rule, at the end
+  std::size_t left_in_collar = 0; ///< poor tetrahedra left by the adaptive rule, at the end
+  /// Times a poor tetrahedron was left because its circumcentre lies beyond a subfacet that
+  /// neither the circumcentre nor a corner off that facet encroaches (splitting that subfacet
+  /// would not remove it); outside the adaptive rule, so `verify` (c) reports those still there.
+  std::size_t left_beyond = 0;
   std::size_t left_unsplittable = 0; ///< poor tetrahedra whose circumcentre is outside the hull
   /// Poor tetrahedra left after their circumcentre was rejected kMaxRejections times (the
   /// splits made for them did not remove them); outside the collar region, so reported.
