@@ -755,7 +755,7 @@ private:
       // point). The phase has no termination argument to keep (see remove_slivers).
       if (for_sliver) return;
       const auto f = std::uint32_t(past.facet);
-      const Face at = subfacet_at(f, crossing(cv, x, f, past.face), past.face);
+      const Face at = subfacet_at(f, past.at, past.face);
       if (!encroached_from(cv, x, f, at)) {
         ++st_.left_beyond;
         return;
@@ -829,22 +829,6 @@ private:
     insert();
   }
 
-  // Where the segment from cv's centroid to x meets the plane of `face`, a face on facet f it
-  // crosses; the face's centroid if the segment is parallel to it. The subfacet there is the one x
-  // lies beyond: `face` may be another face on f, over flat tetrahedra (four corners on f, flat
-  // but for rounding) that hold vertices of f inside it (pinion_small.off: splits at the
-  // centroid of such a face never removed it and went on at that point).
-  Point3 crossing(const CellVertices& cv, const Point3& x, std::uint32_t f,
-                  const Face& face) const {
-    const Point3 g = mul(0.25, add(add(dt_.point(cv[0]), dt_.point(cv[1])),
-                                   add(dt_.point(cv[2]), dt_.point(cv[3]))));
-    const Point3& n = plc_.facets[f].normal;
-    const double along = dot(sub(x, g), n);
-    const double t = dot(sub(dt_.point(face[0]), g), n) / along;
-    if (!std::isfinite(t) || t < 0 || t > 1) return centroid(face);
-    return add(g, mul(t, sub(x, g)));
-  }
-
   // Whether x, or a vertex of cv off facet `facet`, encroaches its subfacet f. When x lies beyond
   // f, the part of cv's empty circumsphere on cv's side of f's plane is the smaller cap and
   // holds cv's vertices; where the cap's circle lies within the facet, a vertex of cv (or x)
@@ -871,15 +855,29 @@ private:
   // first face on a facet it crosses (Shewchuk's and TetGen's rule: x lies beyond that subfacet,
   // which is split instead); when x is beyond the convex hull, the face on a facet of the walk's
   // last cell that x lies beyond (the domain's boundary there), or `hull` alone when there is none.
+  // `at` is where the walk meets the facet's plane (the face's centroid if it runs parallel to
+  // it): the subfacet x lies beyond is the one there. The face crossed may be another face on
+  // the facet, over flat tetrahedra (four corners on it, flat but for rounding) that hold facet
+  // vertices inside it (pinion_small.off: splits at the centroid of such a face never removed it
+  // and went on at that point).
   struct Beyond {
     std::int32_t facet = -1;
     Face face{};
+    Point3 at{};
     bool hull = false;
   };
   Beyond beyond(const CellVertices& cv, const Point3& x) const {
     Beyond out;
     const Point3 g = mul(0.25, add(add(dt_.point(cv[0]), dt_.point(cv[1])),
                                    add(dt_.point(cv[2]), dt_.point(cv[3]))));
+    auto found = [&](std::int32_t facet, const Face& face) {
+      out.facet = facet;
+      out.face = face;
+      const Point3& n = plc_.facets[std::size_t(facet)].normal;
+      const double t = dot(sub(dt_.point(face[0]), g), n) / dot(sub(x, g), n);
+      out.at = std::isfinite(t) && t >= 0 && t <= 1 ? add(g, mul(t, sub(x, g))) : centroid(face);
+      return out;
+    };
     bool left_hull = false;
     const auto path = dt_.cells_along(g, x, cv[0], 100000, &left_hull);
     for (std::size_t k = 0; k + 1 < path.size(); ++k) {
@@ -892,9 +890,7 @@ private:
       std::sort(shared.begin(), shared.end());
       const std::int32_t facet = member_.facet_of_face(dt_, shared[0], shared[1], shared[2]);
       if (facet < 0 || on_segments_without_area(shared)) continue;
-      out.facet = facet;
-      out.face = shared;
-      return out;
+      return found(facet, shared);
     }
     out.hull = left_hull;
     if (!left_hull || path.empty()) return out;
@@ -911,9 +907,7 @@ private:
       const auto side_x = CGAL::orientation(kp(f[0]), kp(f[1]), kp(f[2]), kx);
       const auto side_in = CGAL::orientation(kp(f[0]), kp(f[1]), kp(f[2]), kp(last[k]));
       if (side_x == CGAL::COPLANAR || side_x == side_in) continue;
-      out.facet = facet;
-      out.face = f;
-      return out;
+      return found(facet, f);
     }
     return out;
   }
