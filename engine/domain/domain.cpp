@@ -64,12 +64,12 @@ FacetMembership::FacetMembership(const Plc& plc,
     const double ax = std::abs(n.x), ay = std::abs(n.y), az = std::abs(n.z);
     drop_[f] = ax >= ay && ax >= az ? 0 : (ay >= az ? 1 : 2);
     // The boundary: edges of one triangle only; a corner's angle: the sum of its triangles'.
-    std::vector<std::pair<std::pair<PointId, PointId>, int>> edges;
+    std::vector<std::pair<PointId, PointId>> edges;
     std::vector<std::pair<PointId, double>> angles;
     for (const auto& t : tri[f])
       for (int k = 0; k < 3; ++k) {
         const PointId a = t[k], b = t[(k + 1) % 3], c = t[(k + 2) % 3];
-        edges.push_back({{std::min(a, b), std::max(a, b)}, 1});
+        edges.push_back({std::min(a, b), std::max(a, b)});
         const Point3 u = sub(plc.points[b], plc.points[a]), w = sub(plc.points[c], plc.points[a]);
         angles.push_back({a, std::acos(std::clamp(dot(u, w) / (norm(u) * norm(w)), -1.0, 1.0))});
       }
@@ -78,10 +78,10 @@ FacetMembership::FacetMembership(const Plc& plc,
     std::vector<PointId> corners;
     for (std::size_t i = 0; i < edges.size();) {
       std::size_t j = i + 1;
-      while (j < edges.size() && edges[j].first == edges[i].first)
+      while (j < edges.size() && edges[j] == edges[i])
         ++j;
       if (j - i == 1) {
-        const auto [a, b] = edges[i].first;
+        const auto [a, b] = edges[i];
         const auto it = segment_of.find({a, b});
         boundary_[f].push_back({a, b, it == segment_of.end() ? -1 : std::int32_t(it->second)});
         corners.push_back(a);
