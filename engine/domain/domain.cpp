@@ -212,7 +212,11 @@ bool FacetMembership::on_one_facet(const delaunay::Delaunay& dt,
       const auto& fk = facets_of(dt.info(c[k]));
       all = std::binary_search(fk.begin(), fk.end(), f);
     }
-    if (all) return true;
+    if (!all) continue;
+    // Four corners on f and a centroid outside it: flat across a hole or a notch of f, which is
+    // no wall (pinion_small.off: such cells over the bore's opening sealed the bore's air in).
+    const Point3 &p = dt.point(c[0]), &q = dt.point(c[1]), &r = dt.point(c[2]), &s = dt.point(c[3]);
+    if (inside_facet(f, mul(0.25, add(add(p, q), add(r, s))))) return true;
   }
   return false;
 }

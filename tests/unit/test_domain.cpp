@@ -124,4 +124,8 @@ TEST(Domain, FaceAcrossANotchIsOnNoFacet) {
   // The bottom facet, the same across its notch.
   EXPECT_EQ(member.facet_of_face(m.dt, 0, 1, 4), -1);
   EXPECT_GE(member.facet_of_face(m.dt, 0, 1, 2), 0);
+  // Four corners on the top: flat on it when the centroid is inside ((1.25, 0.5)), not when it
+  // lies in the notch ((1.25, 1.25)): such a cell over a hole is no wall.
+  EXPECT_TRUE(member.on_one_facet(m.dt, {6, 7, 8, 9}));
+  EXPECT_FALSE(member.on_one_facet(m.dt, {7, 8, 10, 11}));
 }

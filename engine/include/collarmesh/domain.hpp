@@ -48,7 +48,8 @@ public:
   /// The facet face (a, b, c) lies on, or -1.
   std::int32_t facet_of_face(const delaunay::Delaunay& dt, delaunay::VertexId a,
                              delaunay::VertexId b, delaunay::VertexId c) const;
-  /// Whether the four corners of a cell lie on one facet (see DomainReport::flat_on_facet).
+  /// Whether the four corners of a cell lie on one facet and its centroid inside it (see
+  /// DomainReport::flat_on_facet); a cell flat across a hole or notch of the facet is not.
   bool on_one_facet(const delaunay::Delaunay& dt, const delaunay::CellVertices& c) const;
   /// Whether x, a point near facet f's plane, lies inside f (in one of its triangles).
   bool inside_facet(std::uint32_t f, const Point3& x) const;
