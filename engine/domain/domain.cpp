@@ -203,8 +203,10 @@ std::int32_t FacetMembership::facet_of_face(const delaunay::Delaunay& dt, delaun
   return -1;
 }
 
-bool FacetMembership::on_one_facet(const delaunay::Delaunay& dt,
-                                   const delaunay::CellVertices& c) const {
+FlatCell FacetMembership::flat_on_facet(const delaunay::Delaunay& dt,
+                                        const delaunay::CellVertices& c,
+                                        std::uint32_t* facet) const {
+  FlatCell flat = FlatCell::none;
   const auto& f0 = facets_of(dt.info(c[0]));
   for (std::uint32_t f : f0) {
     bool all = true;
@@ -213,12 +215,14 @@ bool FacetMembership::on_one_facet(const delaunay::Delaunay& dt,
       all = std::binary_search(fk.begin(), fk.end(), f);
     }
     if (!all) continue;
+    if (facet != nullptr) *facet = f;
     // Four corners on f and a centroid outside it: flat across a hole or a notch of f, which is
     // no wall (pinion_small.off: such cells over the bore's opening sealed the bore's air in).
     const Point3 &p = dt.point(c[0]), &q = dt.point(c[1]), &r = dt.point(c[2]), &s = dt.point(c[3]);
-    if (inside_facet(f, mul(0.25, add(add(p, q), add(r, s))))) return true;
+    if (inside_facet(f, mul(0.25, add(add(p, q), add(r, s))))) return FlatCell::wall;
+    flat = FlatCell::across;
   }
-  return false;
+  return flat;
 }
 
 DomainReport tag_domain(delaunay::Delaunay& dt, const Plc& plc,
@@ -282,10 +286,14 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
   };
   std::vector<FacetFace> facet_faces;
   // A tetrahedron flat on a facet lies in the facet's plane: it is a wall, not a passage (a face
-  // of it whose centroid rounds outside the facet must not connect the two sides).
-  std::vector<char> flat(cells.size(), 0);
+  // of it whose centroid rounds outside the facet must not connect the two sides). One flat
+  // across a hole or notch of the facet is a passage. Neither has volume, and neither is kept:
+  // one across a notch, walled in by flat cells on the facet, was a region of its own on
+  // pinion_small.off, with an edge along a segment over the segment's vertices.
+  std::vector<FlatCell> flat(cells.size());
   for (std::uint32_t c = 0; c < cells.size(); ++c)
-    flat[c] = member.on_one_facet(dt, cells[c]) ? 1 : 0;
+    flat[c] = member.flat_on_facet(dt, cells[c]);
+  auto wall = [&](std::uint32_t c) { return flat[c] == FlatCell::wall; };
   for (std::size_t i = 0; i < faces.size();) {
     std::size_t j = i + 1;
     while (j < faces.size() && faces[j].v == faces[i].v)
@@ -294,7 +302,7 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
     const std::int32_t f = facet_of_face(faces[i].v);
     if (f >= 0) {
       facet_faces.push_back({faces[i].v, f, c0, c1});
-    } else if (flat[c0] || flat[c1]) {
+    } else if (wall(c0) || wall(c1)) {
       // no passage through a flat tetrahedron
     } else if (c1 == c0) {
       touches_hull[c0] = 1;
@@ -368,7 +376,7 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
   std::vector<char> seen_region(rep.components, 0);
   for (std::uint32_t c = 0; c < cells.size(); ++c) {
     const auto id = component[c];
-    if (flat[c]) {
+    if (flat[c] != FlatCell::none) {
       ++rep.flat_on_facet;
       continue;
     }

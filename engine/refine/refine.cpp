@@ -560,7 +560,7 @@ private:
 
   // Whether cv is to be refined; its radius-edge ratio in *ratio when that was computed.
   bool poor(const CellVertices& cv, std::uint32_t tag, double* ratio = nullptr) const {
-    if (member_.on_one_facet(dt_, cv)) return false; // flat on a facet: dropped from the mesh
+    if (member_.flat_on_facet(dt_, cv) != FlatCell::none) return false; // dropped from the mesh
     const Point3 &a = dt_.point(cv[0]), &b = dt_.point(cv[1]), &c = dt_.point(cv[2]),
                  &d = dt_.point(cv[3]);
     const double r = robust_radius_edge_ratio(a, b, c, d);
@@ -587,7 +587,7 @@ private:
 
   static constexpr int kSliverAttempts = 4;
   bool sliver(const CellVertices& cv, std::uint32_t tag, double* angle = nullptr) const {
-    if (tag == 0 || member_.on_one_facet(dt_, cv)) return false;
+    if (tag == 0 || member_.flat_on_facet(dt_, cv) != FlatCell::none) return false;
     const double a =
         min_dihedral_deg(dt_.point(cv[0]), dt_.point(cv[1]), dt_.point(cv[2]), dt_.point(cv[3]));
     if (angle != nullptr) *angle = a;
@@ -665,24 +665,21 @@ private:
   // Splits the flat tetrahedra on a facet that have domain cells on both sides of it, at the
   // circumcentre of their largest face (rules of split_subfacet). Answers how many it split.
   std::size_t split_flat_on_internal_facets() {
-    std::vector<std::pair<CellVertices, delaunay::Delaunay::CellRef>> flat;
+    struct Flat {
+      CellVertices cv;
+      delaunay::Delaunay::CellRef ref;
+      std::uint32_t facet;
+    };
+    std::vector<Flat> flat;
     dt_.for_each_cell([&](const CellVertices& cv, std::uint32_t&, delaunay::Delaunay::CellRef ref) {
-      if (member_.on_one_facet(dt_, cv)) flat.push_back({cv, ref});
+      std::uint32_t facet = 0;
+      if (member_.flat_on_facet(dt_, cv, &facet) == FlatCell::wall)
+        flat.push_back({cv, ref, facet});
     });
     std::size_t split = 0;
-    for (const auto& [cv, ref] : flat) {
+    for (const auto& [cv, ref, facet] : flat) {
       const auto across = dt_.across(cv, ref);
       if (!across) continue; // gone with an earlier split
-      std::int32_t facet = -1;
-      for (std::uint32_t f : member_.facets_of(dt_.info(cv[0]))) {
-        bool all = true;
-        for (int k = 1; k < 4 && all; ++k) {
-          const auto& fk = member_.facets_of(dt_.info(cv[k]));
-          all = std::binary_search(fk.begin(), fk.end(), f);
-        }
-        if (all) facet = std::int32_t(f);
-      }
-      if (facet < 0) continue;
       const Point3 n = unit(plc_.facets[facet].normal);
       const Point3& o = dt_.point(cv[0]);
       bool above = false, below = false;
@@ -694,7 +691,7 @@ private:
       if (!(above && below)) continue;
       const Face best = largest_face(cv);
       const std::size_t before = dt_.size();
-      split_subfacet(std::uint32_t(facet), best);
+      split_subfacet(facet, best);
       if (dt_.size() != before) ++split;
     }
     st_.flat_split += split;

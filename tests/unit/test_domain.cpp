@@ -126,6 +126,7 @@ TEST(Domain, FaceAcrossANotchIsOnNoFacet) {
   EXPECT_GE(member.facet_of_face(m.dt, 0, 1, 2), 0);
   // Four corners on the top: flat on it when the centroid is inside ((1.25, 0.5)), not when it
   // lies in the notch ((1.25, 1.25)): such a cell over a hole is no wall.
-  EXPECT_TRUE(member.on_one_facet(m.dt, {6, 7, 8, 9}));
-  EXPECT_FALSE(member.on_one_facet(m.dt, {7, 8, 10, 11}));
+  EXPECT_EQ(member.flat_on_facet(m.dt, {6, 7, 8, 9}), FlatCell::wall);
+  EXPECT_EQ(member.flat_on_facet(m.dt, {7, 8, 10, 11}), FlatCell::across);
+  EXPECT_EQ(member.flat_on_facet(m.dt, {0, 1, 2, 6}), FlatCell::none);
 }

@@ -5,7 +5,9 @@
 // a segment of f, a collar or facet vertex of f — the Delaunay layer's vertex kinds say which),
 // its centroid is inside f (f's triangulation, in f's plane), and, when f is not convex, no edge
 // of f's boundary enters it (a face across a notch of f has its corners and centroid on f).
-// Tetrahedra are flood-filled across the faces on no facet. A component that reaches the convex
+// Tetrahedra are flood-filled across the faces on no facet, but not through a tetrahedron flat on
+// a facet (four corners on it, centroid inside it); tetrahedra with four corners on one facet have
+// no volume and are never kept. A component that reaches the convex
 // hull through a face on no facet is outside (for PLCs that close a volume); a component holding a
 // volume hole point is a hole; the others are regions: the attribute of the region seed inside, or,
 // unseeded, numbered after the largest seed attribute. The mesh keeps every facet face that bounds
@@ -32,8 +34,16 @@ struct DomainReport {
   std::size_t seeds_outside = 0; ///< region seeds in no tetrahedron or in a removed one
   /// Tetrahedra whose four corners lie on one facet: flat but for the rounding of constructed
   /// points, between two triangulations of the same piece of facet; removed (the faces on either
-  /// side cover the facet, and the rest stays Delaunay).
+  /// side cover the facet, and the rest stays Delaunay). Also those flat across a hole or notch
+  /// of their facet: no volume either, though the flood fill passes through them.
   std::size_t flat_on_facet = 0;
+};
+
+/// How a cell lies on the facets (FacetMembership::flat_on_facet).
+enum class FlatCell {
+  none,  ///< not with its four corners on one facet
+  wall,  ///< four corners on facet f and centroid inside f: a wall between f's two sides
+  across ///< four corners on f and centroid outside f: flat across a hole or notch, a passage
 };
 
 /// Which facets the vertices and faces of a tetrahedralization of P' lie on: the rule above,
@@ -48,9 +58,11 @@ public:
   /// The facet face (a, b, c) lies on, or -1.
   std::int32_t facet_of_face(const delaunay::Delaunay& dt, delaunay::VertexId a,
                              delaunay::VertexId b, delaunay::VertexId c) const;
-  /// Whether the four corners of a cell lie on one facet and its centroid inside it (see
-  /// DomainReport::flat_on_facet); a cell flat across a hole or notch of the facet is not.
-  bool on_one_facet(const delaunay::Delaunay& dt, const delaunay::CellVertices& c) const;
+  /// Whether the four corners of a cell lie on one facet, and if so whether its centroid is
+  /// inside it; the facet in *facet when not FlatCell::none. Either way the cell has no volume
+  /// but for rounding, and the domain keeps it out of the mesh (DomainReport::flat_on_facet).
+  FlatCell flat_on_facet(const delaunay::Delaunay& dt, const delaunay::CellVertices& c,
+                         std::uint32_t* facet = nullptr) const;
   /// Whether x, a point near facet f's plane, lies inside f (in one of its triangles).
   bool inside_facet(std::uint32_t f, const Point3& x) const;
   const std::vector<std::uint32_t>& segment_facets(std::uint32_t s) const {
