@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # End-to-end: `collarmesh mesh` on corpus files, each mesh judged by `collarmesh verify`. A
-# selection that CI can afford (about 3 minutes on one core; the whole corpus takes hours:
+# selection that CI can afford (about 5 minutes on one core; the whole corpus takes hours:
 # bench/corpus_mesh.sh), chosen for what broke before or what the issue asks of:
 # - the testing drafts' smallest angles (slit-1, spike-10-10, wedge-1: 1 degree) and TetGen's
 #   example: every tetrahedron above mu in the collar region;
 # - parts with no angle below 90 degrees (cubes.off, tr8_bv1_ct.stp): no tetrahedron above mu;
 # - float surfaces whose faces the import merges, makes flat, or splits again: am.off (a notched
 #   cube of 7320 triangles, 9 facets), step.off, hole.off, star.off, and double-torus-example.off
-#   (quads flat only to their roundings: a merge without the split broke conformity there).
+#   (quads flat only to their roundings: a merge without the split broke conformity there);
+# - pinion_small.off, CGAL's gear, at mu = 2 without the sliver phase.
 # Each file must mesh (exit 0), and `collarmesh verify` on the mesh must hold (Delaunay, conforming)
 # and agree with the mesh's report. A file gets COLLARMESH_MESH_TIMEOUT seconds (default 600) for
 # each of the two.
@@ -17,10 +18,11 @@ if [ ! -d "$corpus" ]; then echo "corpus $corpus absent: skipped"; exit 77; fi
 mkdir -p "$work"
 limit=${COLLARMESH_MESH_TIMEOUT:-600}
 fail=0
-run() { # relative-path none-above-mu(0|1)
+run() { # relative-path none-above-mu(0|1) [mesh options...]
   local f=$corpus/$1 none=$2 base; base=$(basename "$1")
+  shift 2
   local start; start=$(date +%s%N)
-  timeout "$limit" "$cm" mesh "$f" -o "$work/$base.mesh" --json > "$work/$base.json" 2> "$work/$base.err"
+  timeout "$limit" "$cm" mesh "$f" -o "$work/$base.mesh" --json "$@" > "$work/$base.json" 2> "$work/$base.err"
   local rc=$?
   local s; s=$(awk "BEGIN { print ($(date +%s%N) - $start) / 1e9 }")
   if [ $rc -ne 0 ]; then
@@ -64,4 +66,7 @@ run cgal/hole.off 0
 run cgal/step.off 0
 run cgal/am.off 0
 run cgal/double-torus-example.off 0
+# The CGAL gear (notched gear faces and a bore): flat cells across a notch were kept as regions of
+# their own; about 2.5 minutes with verify, the sliver phase off to halve it.
+run cgal/pinion_small.off 0 --min-dihedral 0
 exit $fail
