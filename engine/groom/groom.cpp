@@ -191,7 +191,10 @@ private:
       const Segment& sg = g_.plc.segments[worst];
       double shortest = HUGE_VAL;
       Point3 mid{};
-      for (VertexId u = g_.point_vertex[sg.a], w = first_[worst];; u = w, w = next_[w]) {
+      // (A segment not split yet, when the guard stops the initial splits, has no first_.)
+      const VertexId first =
+          first_[worst] != delaunay::none ? first_[worst] : g_.point_vertex[sg.b];
+      for (VertexId u = g_.point_vertex[sg.a], w = first;; u = w, w = next_[w]) {
         if (dist(pt(u), pt(w)) < shortest)
           shortest = dist(pt(u), pt(w)), mid = at(worst, (param(u, worst) + param(w, worst)) / 2);
         if (kind(w) == VertexKind::input_point) break;

@@ -195,6 +195,16 @@ TEST(Groom, VertexGuardStopsAndNamesTheAngle) {
     EXPECT_LT(e.shortest(), 0.05 * length(a.built.plc, e.segment())) << e.what();
     EXPECT_NE(std::string(e.what()).find("vertex guard"), std::string::npos) << e.what();
   }
+  // A guard below the input's own point count stops the initial splits, where no segment is
+  // split yet (hand.off with --max-points 1000 once threw "no vertex" instead).
+  control.max_points = a.built.plc.points.size();
+  try {
+    groom(a.built.plc, {}, nullptr, control);
+    FAIL() << "the guard did not stop the groom";
+  } catch (const GroomLimitReached& e) {
+    EXPECT_EQ(e.points(), a.built.plc.points.size());
+    EXPECT_NE(std::string(e.what()).find("vertex guard"), std::string::npos) << e.what();
+  }
   // The whole groom needs about 1200 points: a guard above that does not fire.
   control.max_points = 5000;
   GroomStats st;
