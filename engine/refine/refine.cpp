@@ -119,20 +119,7 @@ public:
           if (tag > 0) consider(cv, tag, ref);
         });
     drain();
-    // The tetrahedra the adaptive rule left: still there, still poor, still in the region.
-    for (bool again = true; again;) {
-      again = false;
-      const std::size_t before = dt_.size();
-      std::vector<CellVertices> left;
-      left.swap(left_);
-      for (const auto& cv : left) {
-        const auto tag = dt_.cell_tag(cv);
-        if (!tag || *tag == 0 || !poor(cv, *tag)) continue;
-        consider(cv, *tag); // improve() leaves it again if it is still in the region
-      }
-      drain();
-      again = dt_.size() != before;
-    }
+    retry_left();
     // Phase 3: slivers, which a radius-edge bound does not see (four nearly cocircular corners:
     // a collar is mirror-symmetric about each segment, and mirror pairs of points make isosceles
     // trapezoids, flat but for rounding).
@@ -143,6 +130,9 @@ public:
       conform();
       drain();
     }
+    // Splits since the adaptive rule left a tetrahedron may have shrunk the collar region away
+    // from its circumcentre (part.off: one so, radius-edge 2.09, after the sliver phase).
+    retry_left();
     // Those left and still standing (the sliver phase's insertions may have removed some of
     // them, and left others), each once.
     std::set<CellVertices> still_left;
@@ -557,6 +547,23 @@ private:
   }
 
   // --- quality ---------------------------------------------------------------------------------
+
+  // The tetrahedra the adaptive rule left, tried again while that inserts anything: those still
+  // there, still poor and still with their circumcentre in the collar region are left again.
+  void retry_left() {
+    for (bool again = true; again;) {
+      const std::size_t before = dt_.size();
+      std::vector<CellVertices> left;
+      left.swap(left_);
+      for (const auto& cv : left) {
+        const auto tag = dt_.cell_tag(cv);
+        if (!tag || *tag == 0 || !poor(cv, *tag)) continue;
+        consider(cv, *tag); // improve() leaves it again if it is still in the region
+      }
+      drain();
+      again = dt_.size() != before;
+    }
+  }
 
   // Whether cv is to be refined; its radius-edge ratio in *ratio when that was computed.
   bool poor(const CellVertices& cv, std::uint32_t tag, double* ratio = nullptr) const {
