@@ -82,7 +82,29 @@ int mesh_command(MeshOptions options, bool as_json) {
   for (const auto& t : g.inspected.triangulations)
     tri.push_back(t.triangles);
   const std::size_t groomed_points = g.groomed.dt.size();
-  CollaredPlc c = collar(std::move(g.groomed), tri, options.groom.params);
+  // The vertex guard's stop, after the collar or in the refinement: exit 7, the report on
+  // stderr, and with --json the same as JSON on stdout.
+  auto stopped_by_guard = [&](json where, const std::string& what) {
+    if (progress) fmt::print(stderr, "\n");
+    if (as_json) {
+      json j;
+      j["file"] = options.groom.inspect.file;
+      where["reason"] = "vertex guard";
+      where["max_points"] = options.refine.max_points;
+      where["message"] = what;
+      j["stopped"] = where;
+      std::puts(j.dump(2).c_str());
+    }
+    fmt::print(stderr, "collarmesh: {}: {}. Raise --max-points to go on.\n",
+               options.groom.inspect.file, what);
+    return static_cast<int>(ExitCode::limit_reached);
+  };
+  CollaredPlc c;
+  try {
+    c = collar(std::move(g.groomed), tri, options.groom.params, options.refine.max_points);
+  } catch (const CollarLimitReached& e) {
+    return stopped_by_guard({{"stage", "collar"}, {"points", e.points()}}, e.what());
+  }
   const std::size_t arcs = c.arcs.size();
 
   if (progress)
@@ -96,20 +118,10 @@ int mesh_command(MeshOptions options, bool as_json) {
   try {
     mesh = refine(c, tri, options.groom.params, options.refine, &st);
   } catch (const RefineLimitReached& e) {
-    if (progress) fmt::print(stderr, "\n");
-    if (as_json) {
-      json j;
-      j["file"] = options.groom.inspect.file;
-      j["stopped"] = {{"reason", "vertex guard"},
-                      {"points", e.points()},
-                      {"max_points", options.refine.max_points},
-                      {"where", {e.where().x, e.where().y, e.where().z}},
-                      {"message", e.what()}};
-      std::puts(j.dump(2).c_str());
-    }
-    fmt::print(stderr, "collarmesh: {}: {}. Raise --max-points to go on.\n",
-               options.groom.inspect.file, e.what());
-    return static_cast<int>(ExitCode::limit_reached);
+    return stopped_by_guard({{"stage", "refine"},
+                             {"points", e.points()},
+                             {"where", {e.where().x, e.where().y, e.where().z}}},
+                            e.what());
   }
   if (progress) fmt::print(stderr, "\r\033[K");
   if (mesh.tets.empty()) {

@@ -6,6 +6,7 @@
 #include "arcs.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
@@ -45,8 +46,9 @@ double angle_in(const Point3& x, const Point3& center, const Point3& e1, const P
 class Collarer {
 public:
   Collarer(CollaredPlc& c, const std::vector<std::vector<std::array<PointId, 3>>>& tri,
-           const Parameters& p)
-      : c_(c), g_(c.groomed), plc_(c.groomed.plc), tri_(tri), alpha_(p.alpha_deg * M_PI / 180) {}
+           const Parameters& p, std::size_t max_points)
+      : c_(c), g_(c.groomed), plc_(c.groomed.plc), tri_(tri), alpha_(p.alpha_deg * M_PI / 180),
+        max_points_(max_points) {}
 
   void run() {
     if (tri_.size() != plc_.facets.size())
@@ -73,6 +75,7 @@ private:
   const Plc& plc_;
   const std::vector<std::vector<std::array<PointId, 3>>>& tri_;
   double alpha_;
+  std::size_t max_points_;
   std::map<PointId, std::vector<std::uint32_t>> gate_ends_; // per input point, in this facet
 
   // A collar point; its vertex comes when all are known (insert_all), so that they go into the
@@ -88,6 +91,12 @@ private:
 
   void insert_all() {
     const std::size_t before = g_.dt.size();
+    if (before + c_.points.size() > max_points_)
+      throw CollarLimitReached(
+          fmt::format("collar stopped at the vertex guard: the {} points of the groomed PLC and "
+                      "its {} collar points (on {} arcs) pass {}",
+                      before, c_.points.size(), c_.arcs.size(), max_points_),
+          before + c_.points.size());
     std::vector<delaunay::VertexInfo> infos;
     infos.reserve(c_.points.size());
     for (std::uint32_t f : c_.point_facet)
@@ -320,10 +329,10 @@ bool in_collar(const CollaredPlc& c, std::uint32_t facet, const Point3& x) {
 
 CollaredPlc collar(GroomedPlc&& groomed,
                    const std::vector<std::vector<std::array<PointId, 3>>>& facet_triangles,
-                   const Parameters& p) {
+                   const Parameters& p, std::size_t max_points) {
   CollaredPlc c;
   c.groomed = std::move(groomed);
-  Collarer(c, facet_triangles, p).run();
+  Collarer(c, facet_triangles, p, max_points).run();
   return c;
 }
 

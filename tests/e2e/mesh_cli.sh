@@ -5,7 +5,7 @@
 #   cube with no tetrahedron above mu = 2; the box's cavity (a hole point) removed;
 # - wedge.smesh (5.7 degrees) and wedge1.smesh (1 degree): terminate, Delaunay, conforming; the
 #   tetrahedra above mu are counted, with how many verify finds in the collar region;
-# - the three output formats, the seed's parameters, and the usage errors.
+# - the three output formats, the seed's parameters, the usage errors, and the vertex guard.
 set -u
 cm=$1; data=$2; work=$3
 mkdir -p "$work"; cd "$work" || exit 1
@@ -59,4 +59,17 @@ for f in box.node box.ele box.face wedge.vtu; do [ -s "$f" ] || { echo "FAIL: $f
 [ $rc -eq 2 ] && grep -q "2 gamma_e sin(phi) >= 1" phi.err ||
   { echo "FAIL: mesh --phi 10: exit $rc: $(cat phi.err)"; fail=1; }
 check cube.off cube45.mesh --beta 2.5 --gamma-n 1.8 --gamma-e 2.15 --gamma-p 2.36 --phi 45
+# The vertex guard in each stage that adds points (the cube: 8 input points, 32 groomed, 128 with
+# the collar, 268 meshed): exit 7, the stage named, no mesh written. 8 once ended in an internal
+# error (the groom's report walked a segment not split yet); the collar had no guard.
+guard() { # max-points stage-text
+  rm -f guard.mesh
+  "$cm" mesh "$data/cube.off" -o guard.mesh --max-points "$1" > /dev/null 2> guard.err; local rc=$?
+  if [ $rc -ne 7 ] || ! grep -q "$2" guard.err || [ -e guard.mesh ]; then
+    echo "FAIL: mesh --max-points $1: exit $rc, $(head -c 300 guard.err)"; fail=1
+  fi
+}
+guard 8 "groom stopped at the vertex guard"
+guard 60 "collar stopped at the vertex guard"
+guard 200 "refine: the vertex guard stopped"
 exit $fail

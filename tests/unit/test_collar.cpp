@@ -171,6 +171,21 @@ TEST(Collar, CubeCurvesAreClosed) {
   EXPECT_TRUE(c.groomed.dt.is_valid());
 }
 
+// The vertex guard: a collar that would pass it inserts nothing and says how many it needed.
+TEST(Collar, VertexGuardStopsBeforeInserting) {
+  const auto a = test::analyze(test::cube_triangles());
+  const auto whole = collar(groom(a.built.plc, {}), triangles_of(a), {});
+  const std::size_t needed = whole.groomed.dt.size();
+  EXPECT_EQ(collar(groom(a.built.plc, {}), triangles_of(a), {}, needed).groomed.dt.size(), needed);
+  try {
+    collar(groom(a.built.plc, {}), triangles_of(a), {}, needed - 1);
+    FAIL() << "the guard did not stop the collar";
+  } catch (const CollarLimitReached& e) {
+    EXPECT_EQ(e.points(), needed);
+    EXPECT_NE(std::string(e.what()).find("vertex guard"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Collar, OneDegreeWedgeCurvesAreClosed) {
   const double z = std::sin(M_PI / 180);
   const auto c =

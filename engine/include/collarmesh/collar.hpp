@@ -29,6 +29,9 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace collarmesh {
@@ -90,11 +93,25 @@ bool in_collar_piece(const CollarArc& a, const Point3& normal, const Point3& x);
 /// (the straight polygon of the piece, or the circular segment between its arc and the chord).
 bool in_collar(const CollaredPlc& c, std::uint32_t facet, const Point3& x);
 
+/// Thrown by collar() when P' and the collar points together pass the vertex guard; nothing is
+/// inserted then.
+class CollarLimitReached : public std::runtime_error {
+public:
+  CollarLimitReached(const std::string& what, std::size_t points)
+      : std::runtime_error(what), points_(points) {}
+  std::size_t points() const { return points_; } ///< points of P' and the collar together
+
+private:
+  std::size_t points_;
+};
+
 /// Builds the collar of every facet. `facet_triangles[f]` triangulates facet f on PLC points
 /// (the importer's facet triangulation): it tells which side of a segment F lies on, and which
-/// angles around an input point are inside F.
+/// angles around an input point are inside F. When P' and the collar points would pass
+/// `max_points`, throws CollarLimitReached before inserting any collar point.
 CollaredPlc collar(GroomedPlc&& groomed,
                    const std::vector<std::vector<std::array<PointId, 3>>>& facet_triangles,
-                   const Parameters& p);
+                   const Parameters& p,
+                   std::size_t max_points = std::numeric_limits<std::size_t>::max());
 
 } // namespace collarmesh
