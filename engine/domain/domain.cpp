@@ -289,7 +289,7 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
   // of it whose centroid rounds outside the facet must not connect the two sides). One flat
   // across a hole or notch of the facet is a passage. Neither has volume, and neither is kept:
   // one across a notch, walled in by flat cells on the facet, was a region of its own on
-  // pinion_small.off, with an edge along a segment over the segment's vertices.
+  // pinion_small.off, with an edge along a segment that skipped a vertex on it.
   std::vector<FlatCell> flat(cells.size());
   for (std::uint32_t c = 0; c < cells.size(); ++c)
     flat[c] = member.flat_on_facet(dt, cells[c]);

@@ -7,11 +7,11 @@
 // of f's boundary enters it (a face across a notch of f has its corners and centroid on f).
 // Tetrahedra are flood-filled across the faces on no facet, but not through a tetrahedron flat on
 // a facet (four corners on it, centroid inside it); tetrahedra with four corners on one facet have
-// no volume and are never kept. A component that reaches the convex
-// hull through a face on no facet is outside (for PLCs that close a volume); a component holding a
-// volume hole point is a hole; the others are regions: the attribute of the region seed inside, or,
-// unseeded, numbered after the largest seed attribute. The mesh keeps every facet face that bounds
-// a kept tetrahedron, with the facet's marker.
+// no volume and are never kept. A component that reaches the convex hull through a face on no
+// facet is outside (for PLCs that close a volume); a component holding a volume hole point is a
+// hole; the others are regions: the attribute of the region seed inside, or, unseeded, numbered
+// after the largest seed attribute. The mesh keeps every facet face that bounds a kept
+// tetrahedron, with the facet's marker.
 #pragma once
 
 #include "collarmesh/delaunay.hpp"
