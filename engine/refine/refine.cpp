@@ -133,6 +133,21 @@ public:
     // Splits since the adaptive rule left a tetrahedron may have shrunk the collar region away
     // from its circumcentre (part.off: one so, radius-edge 2.09, after the sliver phase).
     retry_left();
+    // The domain's flood fill decides what is output, and the tags kept up cavity by cavity may
+    // have drifted from it: the domain is tagged anew and its poor tetrahedra refined, until
+    // that inserts nothing (trj10_ap209-eb.stp kept 33591 above mu that no rule had left).
+    for (int round = 0; round < 8; ++round) {
+      const std::size_t before = dt_.size();
+      st_.domain = tag_domain(dt_, plc_, tri_, regions_);
+      dt_.for_each_cell(
+          [&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef ref) {
+            if (tag > 0) consider(cv, tag, ref);
+          });
+      drain();
+      retry_left();
+      if (dt_.size() == before) break;
+      st_.retag_points += dt_.size() - before;
+    }
     // Those left and still standing (the sliver phase's insertions may have removed some of
     // them, and left others), each once.
     std::set<CellVertices> still_left;

@@ -78,6 +78,8 @@ struct RefineStats {
   /// splits made for them did not remove them); outside the collar region, so reported.
   std::size_t left_stuck = 0;
   std::size_t flat_split = 0; ///< flat tetrahedra on internal facets split in the plane
+  /// Points inserted for poor tetrahedra found only when the domain was tagged anew at the end.
+  std::size_t retag_points = 0;
   /// Phase 3: slivers found when it starts, their face centres inserted, those rejected (a
   /// subsegment, arc or subfacet encroached, or a facet between), and slivers at the end.
   std::size_t slivers_found = 0, sliver_points = 0, slivers_rejected = 0, slivers_left = 0;
