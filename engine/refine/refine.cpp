@@ -107,19 +107,8 @@ public:
 
     // Phase 2: quality, on the domain's cells.
     phase_ = "quality";
-    st_.domain = tag_domain(dt_, plc_, tri_, regions_);
-    region_max_volume_.assign(regions_.size() + 1, o_.max_volume);
-    for (std::size_t k = 0; k < regions_.size(); ++k)
-      for (const auto& seed : plc_.regions)
-        if (std::llround(seed.attribute) == regions_[k] && seed.max_volume > 0)
-          region_max_volume_[k + 1] = seed.max_volume;
     quality_ = true;
-    dt_.for_each_cell(
-        [&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef ref) {
-          if (tag > 0) consider(cv, tag, ref);
-        });
-    drain();
-    retry_left();
+    refine_domain();
     // Phase 3: slivers, which a radius-edge bound does not see (four nearly cocircular corners:
     // a collar is mirror-symmetric about each segment, and mirror pairs of points make isosceles
     // trapezoids, flat but for rounding).
@@ -138,13 +127,7 @@ public:
     // that inserts nothing (trj10_ap209-eb.stp kept 33591 above mu that no rule had left).
     for (int round = 0; round < 8; ++round) {
       const std::size_t before = dt_.size();
-      st_.domain = tag_domain(dt_, plc_, tri_, regions_);
-      dt_.for_each_cell(
-          [&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef ref) {
-            if (tag > 0) consider(cv, tag, ref);
-          });
-      drain();
-      retry_left();
+      refine_domain();
       if (dt_.size() == before) break;
       st_.retag_points += dt_.size() - before;
     }
@@ -562,6 +545,23 @@ private:
   }
 
   // --- quality ---------------------------------------------------------------------------------
+
+  // Tags the domain by the flood fill (regions and their volume bounds with it), and refines its
+  // poor tetrahedra by the rules of phase 2.
+  void refine_domain() {
+    st_.domain = tag_domain(dt_, plc_, tri_, regions_);
+    region_max_volume_.assign(regions_.size() + 1, o_.max_volume);
+    for (std::size_t k = 0; k < regions_.size(); ++k)
+      for (const auto& seed : plc_.regions)
+        if (std::llround(seed.attribute) == regions_[k] && seed.max_volume > 0)
+          region_max_volume_[k + 1] = seed.max_volume;
+    dt_.for_each_cell(
+        [&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef ref) {
+          if (tag > 0) consider(cv, tag, ref);
+        });
+    drain();
+    retry_left();
+  }
 
   // The tetrahedra the adaptive rule left, tried again while that inserts anything: those still
   // there, still poor and still with their circumcentre in the collar region are left again.
