@@ -29,6 +29,7 @@ json stats_json(const RefineStats& s) {
           {"regroom_splits", s.regroom_splits},
           {"subsegments_too_short", s.subsegments_too_short},
           {"arc_splits", s.arc_splits},
+          {"fan_splits", s.fan_splits},
           {"subfacet_splits", s.subfacet_splits},
           {"subfacet_fallbacks", s.subfacet_fallbacks},
           {"circumcentres", s.circumcentres},

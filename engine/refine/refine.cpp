@@ -47,6 +47,8 @@ constexpr double kArcLens = M_PI / 2;
 // an arc's circle is in the lens of every piece of it around itself, and halving would go on
 // for ever. Below it an arc protects nothing; its triangles are checked like any subfacet.
 constexpr double kMinArcSweep = M_PI / 64;
+// Collar fan triangles (split_collar_fan) are halved down to this angle at their input point.
+constexpr double kMinFanAngle = 1e-3;
 
 using Face = std::array<VertexId, 3>; // sorted
 
@@ -411,7 +413,7 @@ private:
               std::to_string(st_.arc_splits) + " arc and " + std::to_string(st_.subfacet_splits) +
               " subfacet splits (" + std::to_string(st_.subfacet_fallbacks) + " at a centroid), " +
               std::to_string(st_.circumcentres) + " circumcentres",
-          dt_.size(), x);
+          dt_.size(), x, phase_);
     }
     const auto ins = dt_.insert(x, info, hint);
     if (!ins.inserted) {
@@ -1144,6 +1146,51 @@ private:
     return true;
   }
 
+  // A collar fan triangle (p, a, b): p an input point, a and b on the circle of facet f around
+  // p (|pa| = |pb|). Claim 4.11 puts its equatorial ball inside the ball around p and the lens
+  // of the arc from a to b. When a vertex on or beyond that sphere lies in the ball, the arc is
+  // split at its middle (the SOS strategy), not a subsegment at p: the triangle's circumcentre
+  // encroaches the end subsegments at p at every scale, and splitting them only halves the
+  // picture (hand.off, input point 1143: facets 1.65 degrees apart sharing only the point).
+  // Halving the angle at p takes such a vertex, at elevation phi over f's plane, out of the ball
+  // once the angle is below 2 phi.
+  bool split_collar_fan(std::uint32_t f, const Face& face) {
+    for (int k = 0; k < 3; ++k) {
+      const VertexId pv = face[k], av = face[(k + 1) % 3], bv = face[(k + 2) % 3];
+      if (dt_.info(pv).kind != VertexKind::input_point) continue;
+      const Point3 &p = dt_.point(pv), &a = dt_.point(av), &b = dt_.point(bv);
+      const double ra = dist(p, a), rb = dist(p, b);
+      if (!(std::abs(ra - rb) <= 1e-9 * std::max(ra, rb))) continue;
+      const Point3 ua = unit(sub(a, p)), ub = unit(sub(b, p));
+      const Point3 bis = add(ua, ub);
+      if (std::acos(std::max(-1.0, std::min(1.0, dot(ua, ub)))) < kMinFanAngle || norm(bis) == 0)
+        return false;
+      bool sos = false;
+      for (VertexId w : near_) {
+        if (w == pv || w == av || w == bv) continue;
+        const Point3& x = dt_.point(w);
+        if (dist(p, x) >= ra * (1 - 1e-9) && encroaches_subfacet(x, p, a, b)) {
+          sos = true;
+          break;
+        }
+      }
+      if (!sos) return false;
+      if (av < arcs_at_.size())
+        for (std::uint32_t arc : arcs_at_[av])
+          if (arc_alive_[arc] && c_.arcs[arc].facet == f &&
+              (c_.point_vertex[c_.arcs[arc].from] == bv ||
+               c_.point_vertex[c_.arcs[arc].to] == bv)) {
+            split_arc(arc);
+            ++st_.fan_splits;
+            return true;
+          }
+      add_collar_point(add(p, mul(ra, unit(bis))), f, av);
+      ++st_.fan_splits;
+      return true;
+    }
+    return false;
+  }
+
   void split_subfacet(std::uint32_t f, const Face& face) {
     const Point3 &a = dt_.point(face[0]), &b = dt_.point(face[1]), &c = dt_.point(face[2]);
     Point3 x = collarmesh::circumcentre(a, b, c);
@@ -1160,6 +1207,7 @@ private:
     }
     std::sort(near_.begin(), near_.end());
     near_.erase(std::unique(near_.begin(), near_.end()), near_.end());
+    if (split_collar_fan(f, face)) return;
     if (split_encroached_subsegment(x, near_)) return;
     const auto zone = dt_.conflict_zone(x, face[0]).vertices;
     if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, near_) ||

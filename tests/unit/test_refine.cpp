@@ -185,6 +185,48 @@ TEST(Refine, SliverPhaseRemovesTheCubesSlivers) {
   EXPECT_GE(v.quality.min_dihedral_deg, 5.0);
 }
 
+// The 8 triangles of CGAL's hand.off around its input point 1143 (tests/data/hand-1143.off, read
+// as 32-bit floats as the OFF reader does), an open surface. Facets (4, 5, 7) and (4, 6, 2) meet
+// at 1.65 degrees sharing only point 4. A collar fan triangle of one, (4, a, b) with a and b on
+// its circle around 4, holds a vertex of the other in its equatorial ball; its circumcentre
+// encroaches the end subsegments at 4, and splitting them only halved the picture: the
+// conformity phase ran past 80000 vertices at point 4 itself. The fan is now halved on its
+// circle (the SOS strategy) and the conformity phase ends. What stops the quality phase next
+// (segment 6-7, engine/refine/README.md) is not fixed: the guard ends the run there.
+TEST(Refine, FanAtAPointOfFacetsFoldedOverEachOtherIsSplitOnItsCircle) {
+  auto f = [](double v) { return double(float(v)); };
+  std::vector<Point3> points{
+      {f(0.252281), f(-0.0528258), f(0.176936)}, {f(0.272219), f(0.0103774), f(0.195095)},
+      {f(0.249193), f(-0.0712395), f(0.244956)}, {f(0.232666), f(-0.0507647), f(0.173094)},
+      {f(0.246718), f(-0.0295268), f(0.179409)}, {f(0.218797), f(0.0265626), f(0.184945)},
+      {f(0.252236), f(-0.0139216), f(0.207271)}, {f(0.248447), f(-0.0303258), f(0.181752)}};
+  const SurfaceSoup soup = test::soup_of(
+      points,
+      {{0, 1, 4}, {0, 4, 3}, {3, 4, 2}, {4, 5, 7}, {4, 6, 2}, {5, 4, 1}, {6, 4, 7}, {7, 5, 6}});
+  importers::BuildOptions b;
+  b.allow_open = true;
+  Refined r;
+  r.a = test::analyze(soup, b);
+  ASSERT_TRUE(r.a.issues().empty()) << r.a.issues()[0].message;
+  for (const auto& t : r.a.tri)
+    r.tri.push_back(t.triangles);
+  Parameters p;
+  CollaredPlc c = collar(groom(r.a.plc(), p), r.tri, p);
+  RefineOptions o;
+  o.max_points = 20000;
+  std::string phase;
+  Point3 where;
+  try {
+    r.mesh = refine(c, r.tri, p, o, &r.stats);
+  } catch (const RefineLimitReached& e) {
+    phase = e.phase();
+    where = e.where();
+  }
+  EXPECT_GT(r.stats.fan_splits, 0u);
+  EXPECT_EQ(phase, "quality"); // "conform" before, at point 4 itself
+  EXPECT_GT(geom::dist(where, points[4]), 1e-3);
+}
+
 TEST(Refine, VertexGuardStopsCleanly) {
   Refined r;
   RefineOptions o;

@@ -63,6 +63,9 @@ struct RefineStats {
   /// mesh may then not conform there; verify says).
   std::size_t subsegments_too_short = 0;
   std::size_t arc_splits = 0;
+  /// Collar fan triangles (p, a, b) at an input point p halved on their circle instead of a
+  /// subsegment at p split (the SOS strategy; engine/refine/README.md)
+  std::size_t fan_splits = 0;
   std::size_t subfacet_splits = 0; ///< circumcentres of subfacets inserted
   std::size_t subfacet_fallbacks =
       0;                         ///< subfacets whose circumcentre left the facet, split at centroid
@@ -98,13 +101,16 @@ struct RefineStats {
 /// Thrown at the vertex guard; what() says where the refinement was working.
 class RefineLimitReached : public std::runtime_error {
 public:
-  RefineLimitReached(const std::string& what, std::size_t points, Point3 where)
-      : std::runtime_error(what), points_(points), where_(where) {}
+  RefineLimitReached(const std::string& what, std::size_t points, Point3 where,
+                     std::string phase = "")
+      : std::runtime_error(what), points_(points), where_(where), phase_(std::move(phase)) {}
   std::size_t points() const { return points_; }
-  const Point3& where() const { return where_; } ///< the last element it split
+  const Point3& where() const { return where_; }      ///< the last element it split
+  const std::string& phase() const { return phase_; } ///< as RefineProgress::phase
 private:
   std::size_t points_;
   Point3 where_;
+  std::string phase_;
 };
 
 /// Refines `c` (the collar's output, its tetrahedralization in place) and answers the domain's
