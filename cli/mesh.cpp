@@ -37,6 +37,7 @@ json stats_json(const RefineStats& s) {
           {"left_in_collar", s.left_in_collar},
           {"left_unsplittable", s.left_unsplittable},
           {"left_beyond", s.left_beyond},
+          {"beyond_splits", s.beyond_splits},
           {"left_stuck", s.left_stuck},
           {"flat_split", s.flat_split},
           {"retag_points", s.retag_points},

@@ -781,6 +781,7 @@ private:
         ++st_.left_beyond;
         return;
       }
+      ++st_.beyond_splits;
       split_subfacet(f, at);
       again();
       return;

@@ -227,6 +227,39 @@ TEST(Refine, FanAtAPointOfFacetsFoldedOverEachOtherIsSplitOnItsCircle) {
   EXPECT_GT(geom::dist(where, points[4]), 1e-3);
 }
 
+// Phase 2's beyond rule: the box [0,4]^3 with the cavity [1.5,2.5]^3 (a hole point at its
+// centre). Poor tetrahedra beside the cavity have their circumcentres inside it, beyond a
+// cavity facet: the subfacet the walk meets there is split instead (when the circumcentre or a
+// corner off the facet encroaches it), and no point goes into the hole. The box's angles are all
+// 90 degrees, so nothing above mu may stay.
+TEST(Refine, CircumcentresBeyondACavityFacetSplitItsSubfacetInstead) {
+  std::vector<Point3> points;
+  std::vector<std::vector<std::uint32_t>> faces;
+  const std::vector<std::vector<std::uint32_t>> cube{{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6},
+                                                     {0, 1, 5}, {0, 5, 4}, {2, 6, 7}, {2, 7, 3},
+                                                     {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  for (const double lo : {0.0, 1.5}) {
+    const double size = lo == 0 ? 4 : 1;
+    const auto base = std::uint32_t(points.size());
+    for (int i = 0; i < 8; ++i)
+      points.push_back(
+          {lo + size * (i & 1), lo + size * ((i >> 1) & 1), lo + size * ((i >> 2) & 1)});
+    for (const auto& f : cube)
+      faces.push_back({base + f[0], base + f[1], base + f[2]});
+  }
+  SurfaceSoup soup = test::soup_of(points, faces);
+  soup.holes.push_back({2, 2, 2});
+  Refined r;
+  refine_soup(r, soup);
+  const MeshVerdict v = check_mesh(r.a.plc(), r.tri, r.mesh);
+  EXPECT_TRUE(v.holds()) << v.summary();
+  EXPECT_GT(r.stats.beyond_splits, 0u);
+  EXPECT_EQ(r.stats.left_beyond, 0u);
+  EXPECT_EQ(v.quality.above_mu, 0u);
+  for (const Point3& x : r.mesh.points) // nothing strictly inside the cavity
+    EXPECT_FALSE(x.x > 1.5 && x.x < 2.5 && x.y > 1.5 && x.y < 2.5 && x.z > 1.5 && x.z < 2.5);
+}
+
 TEST(Refine, VertexGuardStopsCleanly) {
   Refined r;
   RefineOptions o;

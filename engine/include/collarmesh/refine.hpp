@@ -76,6 +76,9 @@ struct RefineStats {
   /// neither the circumcentre nor a corner off that facet encroaches (splitting that subfacet
   /// would not remove it); outside the adaptive rule, so `verify` (c) reports those still there.
   std::size_t left_beyond = 0;
+  /// Times a poor tetrahedron's circumcentre lay beyond a subfacet that it, or a corner off that
+  /// facet, encroaches, so that subfacet was split instead (phase 2's beyond rule)
+  std::size_t beyond_splits = 0;
   std::size_t left_unsplittable = 0; ///< poor tetrahedra whose circumcentre is outside the hull
   /// Poor tetrahedra left after their circumcentre was rejected kMaxRejections times (the
   /// splits made for them did not remove them); outside the collar region, so reported.
