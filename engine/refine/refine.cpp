@@ -1154,7 +1154,8 @@ private:
   // encroaches the end subsegments at p at every scale, and splitting them only halves the
   // picture (hand.off, input point 1143: facets 1.65 degrees apart sharing only the point).
   // Halving the angle at p takes such a vertex, at elevation phi over f's plane, out of the ball
-  // once the angle is below 2 phi.
+  // once the angle is below 2 phi. The vertices searched are near_, the corners' neighbours
+  // that split_subfacet gathered.
   bool split_collar_fan(std::uint32_t f, const Face& face) {
     for (int k = 0; k < 3; ++k) {
       const VertexId pv = face[k], av = face[(k + 1) % 3], bv = face[(k + 2) % 3];

@@ -21,8 +21,9 @@ struct Refined {
   RefineStats stats;
 };
 
-void refine_soup(Refined& r, const SurfaceSoup& soup, const RefineOptions& o = {}) {
-  r.a = test::analyze(soup);
+void refine_soup(Refined& r, const SurfaceSoup& soup, const RefineOptions& o = {},
+                 const importers::BuildOptions& b = {}) {
+  r.a = test::analyze(soup, b);
   ASSERT_TRUE(r.a.issues().empty()) << r.a.issues()[0].message;
   for (const auto& f : r.a.tri)
     r.tri.push_back(f.triangles);
@@ -205,19 +206,13 @@ TEST(Refine, FanAtAPointOfFacetsFoldedOverEachOtherIsSplitOnItsCircle) {
       {{0, 1, 4}, {0, 4, 3}, {3, 4, 2}, {4, 5, 7}, {4, 6, 2}, {5, 4, 1}, {6, 4, 7}, {7, 5, 6}});
   importers::BuildOptions b;
   b.allow_open = true;
-  Refined r;
-  r.a = test::analyze(soup, b);
-  ASSERT_TRUE(r.a.issues().empty()) << r.a.issues()[0].message;
-  for (const auto& t : r.a.tri)
-    r.tri.push_back(t.triangles);
-  Parameters p;
-  CollaredPlc c = collar(groom(r.a.plc(), p), r.tri, p);
   RefineOptions o;
   o.max_points = 20000;
+  Refined r;
   std::string phase;
   Point3 where;
   try {
-    r.mesh = refine(c, r.tri, p, o, &r.stats);
+    refine_soup(r, soup, o, b);
   } catch (const RefineLimitReached& e) {
     phase = e.phase();
     where = e.where();
@@ -233,21 +228,16 @@ TEST(Refine, FanAtAPointOfFacetsFoldedOverEachOtherIsSplitOnItsCircle) {
 // corner off the facet encroaches it), and no point goes into the hole. The box's angles are all
 // 90 degrees, so nothing above mu may stay.
 TEST(Refine, CircumcentresBeyondACavityFacetSplitItsSubfacetInstead) {
-  std::vector<Point3> points;
-  std::vector<std::vector<std::uint32_t>> faces;
-  const std::vector<std::vector<std::uint32_t>> cube{{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6},
-                                                     {0, 1, 5}, {0, 5, 4}, {2, 6, 7}, {2, 7, 3},
-                                                     {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
-  for (const double lo : {0.0, 1.5}) {
-    const double size = lo == 0 ? 4 : 1;
-    const auto base = std::uint32_t(points.size());
-    for (int i = 0; i < 8; ++i)
-      points.push_back(
-          {lo + size * (i & 1), lo + size * ((i >> 1) & 1), lo + size * ((i >> 2) & 1)});
-    for (const auto& f : cube)
-      faces.push_back({base + f[0], base + f[1], base + f[2]});
+  SurfaceSoup soup = test::cube_triangles(0, 4);
+  const SurfaceSoup cavity = test::cube_triangles(0, 1);
+  const auto base = std::uint32_t(soup.points.size());
+  for (const Point3& x : cavity.points)
+    soup.points.push_back({x.x + 1.5, x.y + 1.5, x.z + 1.5});
+  for (SoupPolygon poly : cavity.polygons) {
+    for (auto& i : poly.loops[0])
+      i += base;
+    soup.polygons.push_back(std::move(poly));
   }
-  SurfaceSoup soup = test::soup_of(points, faces);
   soup.holes.push_back({2, 2, 2});
   Refined r;
   refine_soup(r, soup);
