@@ -30,6 +30,7 @@ json stats_json(const RefineStats& s) {
           {"subsegments_too_short", s.subsegments_too_short},
           {"arc_splits", s.arc_splits},
           {"fan_splits", s.fan_splits},
+          {"collar_arc_splits", s.collar_arc_splits},
           {"subfacet_splits", s.subfacet_splits},
           {"subfacet_fallbacks", s.subfacet_fallbacks},
           {"circumcentres", s.circumcentres},

@@ -127,8 +127,13 @@ public:
     // The domain's flood fill decides what is output, and the tags kept up cavity by cavity may
     // have drifted from it: the domain is tagged anew and its poor tetrahedra refined, until
     // that inserts nothing (trj10_ap209-eb.stp kept 33591 above mu that no rule had left).
+    // Each round starts conforming: phase 2's queue can miss a subfacet whose split point was
+    // rejected (as in phase 1), and a fill through the gap it leaves tags the domain away (the
+    // 8 triangles of tests/data/hand-1143.off closed by a cone: 4 such subfacets, and an
+    // empty domain without this scan).
     for (int round = 0; round < 8; ++round) {
       const std::size_t before = dt_.size();
+      rescan_and_conform();
       refine_domain();
       if (dt_.size() == before) break;
       st_.retag_points += dt_.size() - before;
@@ -822,22 +827,50 @@ private:
       return;
     }
     // Subfacets the insertion would remove (a face of two conflict cells) or encroach.
-    std::vector<Face> faces;
+    std::vector<std::pair<Face, std::uint32_t>> faces; // (face, its conflict cell)
     faces.reserve(4 * cells.size());
-    for (const auto& c : cells)
-      for (int k = 0; k < 4; ++k)
-        faces.push_back(sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]));
+    for (std::uint32_t ci = 0; ci < cells.size(); ++ci)
+      for (int k = 0; k < 4; ++k) {
+        const auto& c = cells[ci];
+        faces.push_back({sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]), ci});
+      }
     std::sort(faces.begin(), faces.end());
+    // A face between a conflict cell flat on its facet (four corners on it, a wall) and another
+    // conflict cell goes, but the flat cell's faces towards the other side stay on the cavity's
+    // boundary and cover the same piece of facet: the facet is cut only when conflict cells lie
+    // against the flat cell on both sides. Counting such a face as removed split subfacets of
+    // the collar (whose cocircular points make flat cells) for circumcentres that left the
+    // facet whole, and those splits cascaded on tests/data/hand-1143.off.
+    std::map<std::uint32_t, int> flat_sides; // flat conflict cell -> sides met (1 above, 2 below)
+    auto flat_on = [&](std::uint32_t ci, std::int32_t facet) {
+      std::uint32_t on = 0;
+      return member_.flat_on_facet(dt_, cells[ci], &on) == FlatCell::wall &&
+             on == std::uint32_t(facet);
+    };
     for (std::size_t i = 0; i < faces.size();) {
       std::size_t j = i + 1;
-      while (j < faces.size() && faces[j] == faces[i])
+      while (j < faces.size() && faces[j].first == faces[i].first)
         ++j;
-      const Face f = faces[i];
+      const Face f = faces[i].first;
       const std::size_t n = j - i;
+      const std::uint32_t c1 = faces[i].second, c2 = faces[j - 1].second;
       i = j;
       const std::int32_t facet = member_.facet_of_face(dt_, f[0], f[1], f[2]);
       if (facet < 0 || on_segments_without_area(f)) continue;
-      if (n == 2 || encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2]))) {
+      bool removed = n == 2;
+      if (removed) {
+        const bool flat1 = flat_on(c1, facet), flat2 = flat_on(c2, facet);
+        if (flat1 != flat2) {
+          const std::uint32_t flat = flat1 ? c1 : c2, other = flat1 ? c2 : c1;
+          VertexId apex = cells[other][0];
+          for (VertexId v : cells[other])
+            if (v != f[0] && v != f[1] && v != f[2]) apex = v;
+          const double side =
+              dot(plc_.facets[std::size_t(facet)].normal, sub(dt_.point(apex), dt_.point(f[0])));
+          removed = (flat_sides[flat] |= side > 0 ? 1 : 2) == 3;
+        }
+      }
+      if (removed || encroaches_subfacet(x, dt_.point(f[0]), dt_.point(f[1]), dt_.point(f[2]))) {
         count_rejected();
         split_subfacet(std::uint32_t(facet), subfacet_at(std::uint32_t(facet), centroid(f), f));
         again();
@@ -1193,6 +1226,45 @@ private:
     return false;
   }
 
+  // A subfacet in f's collar: its centroid in the piece of a live arc of f ending at one of its
+  // corners. Claim 4.11 keeps such a triangle Delaunay while the arcs' lenses (and the
+  // subsegments' diametral balls) are empty, so when it is missing, or must go, a vertex in its
+  // equatorial ball may lie in the pi/2-arc-lens of such an arc: that arc is split at its middle
+  // (the SOS strategy), not the triangle by its circumcentre. The circumcentre of a collar
+  // triangle lies in the diametral ball of a subsegment at its corners (on a fold of hand.off,
+  // two facets 2.14 degrees apart along a segment, the collar points of one lay in the other's
+  // join arc lenses and made its collar triangles missing; splitting them split the segment
+  // 7063 times on the 8 triangles of tests/data/hand-1143.off). An arc is split only while its
+  // sweep is at least 2 kMinArcSweep, so this ends.
+  bool split_collar_subfacet(std::uint32_t f, const Face& face) {
+    const Point3 g = centroid(face);
+    const Point3& n = plc_.facets[f].normal;
+    std::vector<std::uint32_t> arcs;
+    bool in_collar = false;
+    for (VertexId v : face) {
+      if (v >= arcs_at_.size()) continue;
+      for (std::uint32_t a : arcs_at_[v]) {
+        if (!arc_alive_[a] || c_.arcs[a].facet != f) continue;
+        arcs.push_back(a);
+        in_collar = in_collar || in_collar_piece(c_.arcs[a], n, g);
+      }
+    }
+    if (!in_collar) return false;
+    const Point3 &a = dt_.point(face[0]), &b = dt_.point(face[1]), &c = dt_.point(face[2]);
+    for (VertexId w : near_) {
+      if (w == face[0] || w == face[1] || w == face[2]) continue;
+      const Point3& x = dt_.point(w);
+      if (!encroaches_subfacet(x, a, b, c)) continue;
+      for (std::uint32_t arc : arcs)
+        if (c_.arcs[arc].sweep >= 2 * kMinArcSweep && encroaches_arc(x, c_.arcs[arc], kArcLens)) {
+          split_arc(arc);
+          ++st_.collar_arc_splits;
+          return true;
+        }
+    }
+    return false;
+  }
+
   void split_subfacet(std::uint32_t f, const Face& face) {
     const Point3 &a = dt_.point(face[0]), &b = dt_.point(face[1]), &c = dt_.point(face[2]);
     Point3 x = collarmesh::circumcentre(a, b, c);
@@ -1209,7 +1281,7 @@ private:
     }
     std::sort(near_.begin(), near_.end());
     near_.erase(std::unique(near_.begin(), near_.end()), near_.end());
-    if (split_collar_fan(f, face)) return;
+    if (split_collar_fan(f, face) || split_collar_subfacet(f, face)) return;
     if (split_encroached_subsegment(x, near_)) return;
     const auto zone = dt_.conflict_zone(x, face[0]).vertices;
     if (split_encroached_subsegment(x, zone) || split_encroached_arc(x, near_) ||
@@ -1373,7 +1445,7 @@ private:
       kill_arc(g);
       ++st_.arcs_dropped;
     }
-    if (end || !o_.rebuild_arcs) {
+    if (end || !(o_.rebuild_arcs || st_.sharp.segment[s])) {
       for (std::uint32_t j : joins_u) {
         kill_arc(j);
         ++st_.arcs_dropped;

@@ -192,18 +192,24 @@ TEST(Refine, SliverPhaseRemovesTheCubesSlivers) {
 // its circle around 4, holds a vertex of the other in its equatorial ball; its circumcentre
 // encroaches the end subsegments at 4, and splitting them only halved the picture: the
 // conformity phase ran past 80000 vertices at point 4 itself. The fan is now halved on its
-// circle (the SOS strategy) and the conformity phase ends. What stops the quality phase next
-// (segment 6-7, engine/refine/README.md) is not fixed: the guard ends the run there.
-TEST(Refine, FanAtAPointOfFacetsFoldedOverEachOtherIsSplitOnItsCircle) {
+// circle (the SOS strategy) and the conformity phase ends. The guard still ends this open patch
+// later (engine/refine/README.md, "The fold"); its closed form is the next test.
+// tests/data/hand-1143.off's points, as the OFF reader reads them (32-bit floats), and its
+// triangles.
+static std::vector<Point3> hand_1143_points() {
   auto f = [](double v) { return double(float(v)); };
-  std::vector<Point3> points{
-      {f(0.252281), f(-0.0528258), f(0.176936)}, {f(0.272219), f(0.0103774), f(0.195095)},
-      {f(0.249193), f(-0.0712395), f(0.244956)}, {f(0.232666), f(-0.0507647), f(0.173094)},
-      {f(0.246718), f(-0.0295268), f(0.179409)}, {f(0.218797), f(0.0265626), f(0.184945)},
-      {f(0.252236), f(-0.0139216), f(0.207271)}, {f(0.248447), f(-0.0303258), f(0.181752)}};
-  const SurfaceSoup soup = test::soup_of(
-      points,
-      {{0, 1, 4}, {0, 4, 3}, {3, 4, 2}, {4, 5, 7}, {4, 6, 2}, {5, 4, 1}, {6, 4, 7}, {7, 5, 6}});
+  return {{f(0.252281), f(-0.0528258), f(0.176936)}, {f(0.272219), f(0.0103774), f(0.195095)},
+          {f(0.249193), f(-0.0712395), f(0.244956)}, {f(0.232666), f(-0.0507647), f(0.173094)},
+          {f(0.246718), f(-0.0295268), f(0.179409)}, {f(0.218797), f(0.0265626), f(0.184945)},
+          {f(0.252236), f(-0.0139216), f(0.207271)}, {f(0.248447), f(-0.0303258), f(0.181752)}};
+}
+static std::vector<std::vector<std::uint32_t>> hand_1143_triangles() {
+  return {{0, 1, 4}, {0, 4, 3}, {3, 4, 2}, {4, 5, 7}, {4, 6, 2}, {5, 4, 1}, {6, 4, 7}, {7, 5, 6}};
+}
+
+TEST(Refine, FanAtAPointOfFacetsFoldedOverEachOtherIsSplitOnItsCircle) {
+  const std::vector<Point3> points = hand_1143_points();
+  const SurfaceSoup soup = test::soup_of(points, hand_1143_triangles());
   importers::BuildOptions b;
   b.allow_open = true;
   RefineOptions o;
@@ -220,6 +226,36 @@ TEST(Refine, FanAtAPointOfFacetsFoldedOverEachOtherIsSplitOnItsCircle) {
   EXPECT_GT(r.stats.fan_splits, 0u);
   EXPECT_EQ(phase, "quality"); // "conform" before, at point 4 itself
   EXPECT_GT(geom::dist(where, points[4]), 1e-3);
+}
+
+// The same 8 triangles closed by a cone (tests/data/hand-1143-cone.off): a solid with hand.off's
+// fold, facets (6, 4, 7) and (7, 5, 6) 2.14 degrees apart along segment 6-7. Its quality phase
+// ran away along that segment (the guard at 400000 vertices after 130657 subsegment splits); it
+// now ends, Delaunay and conforming, every tetrahedron above mu in the collar region. It needs
+// each of the collar rules of engine/refine/README.md ("The fold"), measured with each one off
+// in turn: without the collar subfacet's arc split, the rebuilt arcs of sharp segments or the
+// flat cell rule the guard stops the quality phase; without the scan before the last tagging the
+// domain comes out empty.
+TEST(Refine, FoldOfTwoFacetsTwoDegreesApartKeepsItsCollar) {
+  std::vector<Point3> points = hand_1143_points();
+  points.push_back({double(float(0.272604651)), double(float(-0.0336628456)),
+                    double(float(0.205980928))}); // the apex, point 8
+  auto triangles = hand_1143_triangles();
+  for (const auto& t : std::vector<std::vector<std::uint32_t>>{
+           {1, 0, 8}, {0, 3, 8}, {3, 2, 8}, {2, 6, 8}, {5, 1, 8}, {6, 5, 8}})
+    triangles.push_back(t);
+  const SurfaceSoup soup = test::soup_of(points, triangles);
+  RefineOptions o;
+  o.max_points = 100000;
+  o.min_dihedral_deg = 0; // the sliver phase still cascades here (engine/refine/README.md)
+  Refined r;
+  ASSERT_NO_THROW(refine_soup(r, soup, o));
+  EXPECT_GT(r.stats.collar_arc_splits, 0u);
+  EXPECT_GT(r.stats.arcs_replaced, 0u);
+  const MeshVerdict v = check_mesh(r.a.plc(), r.tri, r.mesh);
+  EXPECT_TRUE(v.holds()) << v.summary();
+  EXPECT_GT(v.quality.above_mu, 0u);
+  EXPECT_EQ(v.quality.above_mu, v.quality.above_mu_in_collar);
 }
 
 // Phase 2's beyond rule: the box [0,4]^3 with the cavity [1.5,2.5]^3 (a hole point at its

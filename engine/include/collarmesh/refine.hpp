@@ -43,10 +43,12 @@ struct RefineOptions {
   double max_edge = 0;   ///< longest edge allowed in the domain; 0: no bound
   double max_volume = 0; ///< largest tetrahedron volume; 0: no bound (regions may set their own)
   std::size_t max_points = 5'000'000; ///< the vertex guard (RefineLimitReached)
-  /// Rebuild the cap and join arcs of a subsegment the refinement splits on its halves (the
-  /// seed's intent). Off by default: measured to cascade (tests/data/box-with-hole.poly passes
-  /// 100k vertices with it, 1.2k without); without it those arcs are dropped and their part of
-  /// the facet is refined as free area (engine/refine/README.md).
+  /// Rebuild the cap and join arcs of a split subsegment on its halves on every segment, not
+  /// only on sharp ones (an angle below 90 degrees at them), where they always are. Off by
+  /// default: on segments whose angles are all 90 degrees or more the rebuilt caps cascade
+  /// (tests/data/box-with-hole.poly passes 100k vertices with it, 1.2k without), and there the
+  /// refinement needs no protection; their arcs are dropped and that part of the facet is
+  /// refined as free area (engine/refine/README.md).
   bool rebuild_arcs = false;
   /// Slivers: tetrahedra of the domain whose smallest dihedral angle is below this (degrees)
   /// after the quality phase are tried by the centre of their largest face's circumcircle under
@@ -66,6 +68,9 @@ struct RefineStats {
   /// Collar fan triangles (p, a, b) at an input point p halved on their circle instead of a
   /// subsegment at p split (the SOS strategy; engine/refine/README.md)
   std::size_t fan_splits = 0;
+  /// Subfacets of a facet's collar that a vertex encroached from an arc's lens: that arc was
+  /// split instead (the SOS strategy; engine/refine/README.md)
+  std::size_t collar_arc_splits = 0;
   std::size_t subfacet_splits = 0; ///< circumcentres of subfacets inserted
   std::size_t subfacet_fallbacks =
       0;                         ///< subfacets whose circumcentre left the facet, split at centroid
