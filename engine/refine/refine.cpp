@@ -116,7 +116,12 @@ public:
     // trapezoids, flat but for rounding).
     if (o_.min_dihedral_deg > 0) remove_slivers();
     // Flat tetrahedra on a facet with the domain on both sides (an internal facet) would leave a
-    // crack between two triangulations of the facet when dropped: split them in the plane.
+    // crack between two triangulations of the facet when dropped: split them in the plane. The
+    // sides are the flood fill's, on a conforming mesh: the tags kept up cell by cell can drift
+    // across a facet (on tests/data/hand-1143-cone.off, after the sliver phase, 100 flat cells
+    // of a boundary facet had domain tags on both sides, and splitting them cascaded).
+    rescan_and_conform();
+    tag();
     for (int round = 0; round < 16 && split_flat_on_internal_facets() > 0; ++round) {
       conform();
       drain();
@@ -556,18 +561,23 @@ private:
   // Tags the domain by the flood fill (regions and their volume bounds with it), and refines its
   // poor tetrahedra by the rules of phase 2.
   void refine_domain() {
-    st_.domain = tag_domain(dt_, plc_, tri_, regions_);
-    region_max_volume_.assign(regions_.size() + 1, o_.max_volume);
-    for (std::size_t k = 0; k < regions_.size(); ++k)
-      for (const auto& seed : plc_.regions)
-        if (std::llround(seed.attribute) == regions_[k] && seed.max_volume > 0)
-          region_max_volume_[k + 1] = seed.max_volume;
+    tag();
     dt_.for_each_cell(
         [&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef ref) {
           if (tag > 0) consider(cv, tag, ref);
         });
     drain();
     retry_left();
+  }
+
+  // Tags the domain by the flood fill, and its regions' volume bounds with it.
+  void tag() {
+    st_.domain = tag_domain(dt_, plc_, tri_, regions_);
+    region_max_volume_.assign(regions_.size() + 1, o_.max_volume);
+    for (std::size_t k = 0; k < regions_.size(); ++k)
+      for (const auto& seed : plc_.regions)
+        if (std::llround(seed.attribute) == regions_[k] && seed.max_volume > 0)
+          region_max_volume_[k + 1] = seed.max_volume;
   }
 
   // The tetrahedra the adaptive rule left, tried again while that inserts anything: those still

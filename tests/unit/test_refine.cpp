@@ -235,7 +235,8 @@ TEST(Refine, FanAtAPointOfFacetsFoldedOverEachOtherIsSplitOnItsCircle) {
 // each of the collar rules of engine/refine/README.md ("The fold"), measured with each one off
 // in turn: without the collar subfacet's arc split, the rebuilt arcs of sharp segments or the
 // flat cell rule the guard stops the quality phase; without the scan before the last tagging the
-// domain comes out empty.
+// domain comes out empty; and the split of flat cells on internal facets after the sliver phase
+// cascaded while it read drifted tags instead of the flood fill's.
 TEST(Refine, FoldOfTwoFacetsTwoDegreesApartKeepsItsCollar) {
   std::vector<Point3> points = hand_1143_points();
   points.push_back({double(float(0.272604651)), double(float(-0.0336628456)),
@@ -246,8 +247,7 @@ TEST(Refine, FoldOfTwoFacetsTwoDegreesApartKeepsItsCollar) {
     triangles.push_back(t);
   const SurfaceSoup soup = test::soup_of(points, triangles);
   RefineOptions o;
-  o.max_points = 100000;
-  o.min_dihedral_deg = 0; // the sliver phase still cascades here (engine/refine/README.md)
+  o.max_points = 200000; // the sliver phase on, as by default
   Refined r;
   ASSERT_NO_THROW(refine_soup(r, soup, o));
   EXPECT_GT(r.stats.collar_arc_splits, 0u);
