@@ -133,9 +133,8 @@ public:
     // have drifted from it: the domain is tagged anew and its poor tetrahedra refined, until
     // that inserts nothing (trj10_ap209-eb.stp kept 33591 above mu that no rule had left).
     // Each round starts conforming: phase 2's queue can miss a subfacet whose split point was
-    // rejected (as in phase 1), and a fill through the gap it leaves tags the domain away (the
-    // 8 triangles of tests/data/hand-1143.off closed by a cone: 4 such subfacets, and an
-    // empty domain without this scan).
+    // rejected (as in phase 1), and a fill through the gap it leaves tags the domain away
+    // (tests/data/hand-1143-cone.off: 4 such subfacets, and an empty domain without this scan).
     for (int round = 0; round < 8; ++round) {
       const std::size_t before = dt_.size();
       rescan_and_conform();
