@@ -137,7 +137,7 @@ public:
     // (tests/data/hand-1143-cone.off: 4 such subfacets, and an empty domain without this scan).
     for (int round = 0; round < 8; ++round) {
       const std::size_t before = dt_.size();
-      rescan_and_conform();
+      if (edits_ != tagged_at_) rescan_and_conform(); // else the flat split's scan stands
       refine_domain();
       if (dt_.size() == before) break;
       st_.retag_points += dt_.size() - before;
@@ -180,6 +180,9 @@ private:
   double last_progress_ = 0;
   const char* phase_ = "";
   bool quality_ = false;
+  // Insertions and vertices turned facet vertices so far, and their count at the last flood
+  // fill (tag()): equal, the mesh is as that fill and the scan before it left it.
+  std::size_t edits_ = 0, tagged_at_ = std::size_t(-1);
 
   std::vector<std::vector<std::uint32_t>> point_segments_; // input point -> its segments
   std::vector<FacetPlane> planes_;
@@ -431,6 +434,7 @@ private:
       if (dt_.info(ins.id).kind == VertexKind::free && info.kind != VertexKind::free &&
           info.kind != VertexKind::on_segment) {
         dt_.set_info(ins.id, info);
+        ++edits_;
         add_to_planes(ins.id, hint);
         queue_around(ins.id, nullptr);
         return ins.id;
@@ -438,6 +442,7 @@ private:
       return delaunay::none;
     }
     const VertexId v = ins.id;
+    ++edits_;
     // The cavity's vertices: all on its boundary (it is star-shaped from v), so v's neighbours.
     const auto zone = dt_.neighbours(v);
     grow_vertex_maps();
@@ -560,7 +565,7 @@ private:
   // Tags the domain by the flood fill (regions and their volume bounds with it), and refines its
   // poor tetrahedra by the rules of phase 2.
   void refine_domain() {
-    tag();
+    if (edits_ != tagged_at_) tag();
     dt_.for_each_cell(
         [&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef ref) {
           if (tag > 0) consider(cv, tag, ref);
@@ -571,6 +576,7 @@ private:
 
   // Tags the domain by the flood fill, and its regions' volume bounds with it.
   void tag() {
+    tagged_at_ = edits_;
     st_.domain = tag_domain(dt_, plc_, tri_, regions_);
     region_max_volume_.assign(regions_.size() + 1, o_.max_volume);
     for (std::size_t k = 0; k < regions_.size(); ++k)
@@ -1149,12 +1155,14 @@ private:
   }
   // An arc ending at u whose pi/2-arc-lens holds x; arcs below 2 kMinArcSweep are not split
   // further and protect nothing.
+  bool splits_arc(const Point3& x, std::uint32_t a) const {
+    return arc_alive_[a] && c_.arcs[a].sweep >= 2 * kMinArcSweep &&
+           encroaches_arc(x, c_.arcs[a], kArcLens);
+  }
   std::optional<std::uint32_t> encroached_arc_at(const Point3& x, VertexId u) const {
     if (u >= arcs_at_.size()) return std::nullopt;
     for (std::uint32_t a : arcs_at_[u])
-      if (arc_alive_[a] && c_.arcs[a].sweep >= 2 * kMinArcSweep &&
-          encroaches_arc(x, c_.arcs[a], kArcLens))
-        return a;
+      if (splits_arc(x, a)) return a;
     return std::nullopt;
   }
   // The same among the vertices of `zone`.
@@ -1265,7 +1273,7 @@ private:
       const Point3& x = dt_.point(w);
       if (!encroaches_subfacet(x, a, b, c)) continue;
       for (std::uint32_t arc : arcs)
-        if (c_.arcs[arc].sweep >= 2 * kMinArcSweep && encroaches_arc(x, c_.arcs[arc], kArcLens)) {
+        if (splits_arc(x, arc)) {
           split_arc(arc);
           ++st_.collar_arc_splits;
           return true;
