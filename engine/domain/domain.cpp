@@ -12,6 +12,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <stdexcept>
 
 namespace collarmesh {
 
@@ -232,17 +233,25 @@ DomainReport tag_domain(delaunay::Delaunay& dt, const Plc& plc,
   const TetMesh mesh = classify_domain(dt, plc, tri, &rep);
   regions.clear();
   std::map<std::int32_t, std::uint32_t> tag_of;
-  dt.for_each_cell([](const delaunay::CellVertices&, std::uint32_t& tag) { tag = 0; });
-  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
-    const auto r = mesh.tet_region[t];
+  // classify_domain keeps the cells of dt.cells() in their order, and for_each_cell visits them
+  // in that order: one pass tags them. A search per kept tetrahedron (set_cell_tag) walks a
+  // corner's star, and on mpi.off, whose nearly coplanar faces give vertices of huge degree, that
+  // ran for more than 5 minutes.
+  std::size_t next = 0;
+  dt.for_each_cell([&](const delaunay::CellVertices& c, std::uint32_t& tag) {
+    tag = 0;
+    if (next == mesh.tets.size() || c != mesh.tets[next]) return;
+    const auto r = mesh.tet_region[next++];
     auto it = tag_of.find(r);
     if (it == tag_of.end()) {
       regions.push_back(r);
       it = tag_of.emplace(r, std::uint32_t(regions.size())).first;
     }
-    const auto& q = mesh.tets[t];
-    dt.set_cell_tag({q[0], q[1], q[2], q[3]}, it->second);
-  }
+    tag = it->second;
+  });
+  if (next != mesh.tets.size())
+    throw std::logic_error("collarmesh::tag_domain: the domain's tetrahedra are not the cells in "
+                           "their order");
   return rep;
 }
 
