@@ -1586,16 +1586,22 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
   if (ruled.faces_cut() > 0)
     soup.notes.push_back(fmt::format(
         "{} ruled by straight lines tessellated in strips between rulings ({} added on their "
-        "edges, {} along them onto a ruling)",
+        "edges, {} along them onto a ruling{})",
         count_of(ruled.faces_cut(), "B-rep face", "B-rep faces"),
         count_of(static_cast<int>(ruled.points_added()), "point", "points"),
-        ruled.slid_points().size()));
+        ruled.slid_points().size(),
+        ruled.faces_notched() == 0
+            ? std::string()
+            : fmt::format("; {} notched, cut in slabs between the rulings where the boundary "
+                          "turns back",
+                          ruled.faces_notched())));
 
   // --- the faces' triangles, their boundary nodes mapped onto the edge polylines
   FaceTriangles face_tris(nf + 1);
   std::vector<std::vector<gp_Pln>> planes_of;
   std::vector<int> untriangulated;
   std::vector<int> retriangulation_failed;
+  std::vector<int> unpaired_faces;
   long dropped = 0, conflicts = 0, unmapped_edges = 0, ruled_moved = 0, ruled_refused = 0;
   double ruled_largest = 0;
   for (int f = 1; f <= nf; ++f) {
@@ -1655,7 +1661,9 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
     // Triangulations follow the surface's normal; a reversed face (or a mirroring location)
     // points the other way.
     const bool flip = (face.Orientation() == TopAbs_REVERSED) != trsf.IsNegative();
-    std::vector<PointTriangle> strips = ruled.strips(f);
+    bool unpaired = false;
+    std::vector<PointTriangle> strips = ruled.strips(f, &unpaired);
+    if (unpaired) unpaired_faces.push_back(f);
     if (!strips.empty()) {
       for (auto t : strips) {
         if (flip) std::swap(t[1], t[2]);
@@ -1755,6 +1763,12 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
           count_of(static_cast<int>(with_gaps.size()), "B-rep face", "B-rep faces"),
           id_list(with_gaps)));
   }
+  if (!unpaired_faces.empty())
+    soup.notes.push_back(fmt::format(
+        "{} ({}) notched: their boundary chains did not pair off in slabs, so each was "
+        "triangulated in (u, v) from its loop (no quads)",
+        count_of(static_cast<int>(unpaired_faces.size()), "ruled B-rep face", "ruled B-rep faces"),
+        id_list(unpaired_faces)));
   if (!retriangulation_failed.empty()) throw StripsFailed{id_list(retriangulation_failed)};
   if (ruled_moved > 0)
     soup.notes.push_back(fmt::format(

@@ -2,6 +2,8 @@
 // See ruled_strips.hpp for why and what it touches.
 #include "ruled_strips.hpp"
 
+#include "facet_triangulation.hpp"
+
 #include <BRepAdaptor_Surface.hxx>
 #include <BRep_Tool.hxx>
 #include <ElSLib.hxx>
@@ -13,6 +15,7 @@
 #include <TopoDS.hxx>
 #include <TopoDS_Edge.hxx>
 #include <TopoDS_Face.hxx>
+#include <gp_Pnt2d.hxx>
 
 #include <algorithm>
 #include <cmath>
@@ -29,17 +32,25 @@ struct RuledStrips::Segment {
   Handle(Geom2d_Curve) pcurve;
 };
 
-/// A face cut in strips: its boundary loop as two chains of triangulation nodes, both running
-/// in increasing u (chain a in the loop's direction, chain b against it), with the segment
-/// between each two nodes. The loop runs a[0] .. a.back(), [ruling], b.back() .. b[0],
-/// [ruling], a[0]; a ruling may be absent (the chains then share their end node).
+/// A u-monotone run of a face's boundary loop: triangulation nodes in increasing u, with the
+/// segment between each two. `forward`: the loop runs through it in increasing u.
+struct RuledStrips::Chain {
+  std::vector<int> nodes;
+  std::vector<std::uint32_t> pts; // the nodes' points (of the edge polylines)
+  std::vector<double> us, vs;     // u of the nodes' rulings; v of their UV nodes (for order)
+  std::vector<Segment> segs;
+  bool forward = true;
+};
+
+/// A face cut in strips: its boundary loop as u-monotone chains, in the loop's order, with at
+/// most one ruling side between two (none where the loop turns back at a node). Two chains
+/// (chain a forward, chain b against the loop: the loop runs a[0] .. a.back(), [ruling],
+/// b.back() .. b[0], [ruling], a[0]) are zipped in one strip; more (a notch cut into the
+/// face) are paired in slabs between the u at which chains end.
 struct RuledStrips::Face {
   TopoDS_Face face;
   BRepAdaptor_Surface surface;
-  std::vector<int> a, b;
-  std::vector<std::uint32_t> a_pt, b_pt; // the nodes' points (of the edge polylines)
-  std::vector<double> ua, ub;
-  std::vector<Segment> a_seg, b_seg;
+  std::vector<Chain> chains;
   double eps = 0; // rulings closer in u are one
 };
 
@@ -50,6 +61,7 @@ struct RuledStrips::ChainPoint {
   double t;
   int node;
   std::uint32_t point;
+  double v = 0; // for the order of chains in a slab
 };
 
 namespace {
@@ -168,7 +180,7 @@ RuledStrips::RuledStrips(const TopTools_IndexedMapOfShape& faces,
     }
     if (!usable) continue;
 
-    // Two u-monotone chains, with at most one ruling side between them at either end.
+    // u-monotone runs, with at most one ruling side between two.
     std::vector<double> u(n);
     double umin = HUGE_VAL, umax = -HUGE_VAL;
     for (std::size_t i = 0; i < n; ++i) {
@@ -183,63 +195,60 @@ RuledStrips::RuledStrips(const TopTools_IndexedMapOfShape& faces,
       const double du = u[(i + 1) % n] - u[i];
       sign[i] = du > eps ? 1 : du < -eps ? -1 : 0;
     }
-    // Start at the first side of the increasing run.
+    // Start at the first side of an increasing run.
     std::size_t start = n;
-    int up_runs = 0;
-    for (std::size_t i = 0; i < n; ++i)
-      if (sign[i] == 1 && sign[(i + n - 1) % n] != 1) {
-        start = i;
-        ++up_runs;
+    for (std::size_t i = 0; i < n && start == n; ++i)
+      if (sign[i] == 1 && sign[(i + n - 1) % n] != 1) start = i;
+    if (start == n) continue;
+    std::vector<std::pair<int, std::vector<std::size_t>>> runs; // (sign, sides in loop order)
+    for (std::size_t k = 0, zeros = 0; k < n && usable; ++k) {
+      const std::size_t i = (start + k) % n;
+      if (sign[i] == 0) {
+        usable = ++zeros <= 1;
+        continue;
       }
-    if (up_runs != 1) continue;
-    std::size_t i = start;
-    std::vector<std::size_t> up, down;
-    int rulings_max = 0, rulings_min = 0;
-    for (; sign[i % n] == 1 && up.size() < n; ++i)
-      up.push_back(i % n);
-    for (; sign[i % n] == 0 && rulings_max < 2; ++i)
-      ++rulings_max;
-    for (; sign[i % n] == -1 && down.size() < n; ++i)
-      down.push_back(i % n);
-    for (; sign[i % n] == 0 && rulings_min < 2 && i % n != start; ++i)
-      ++rulings_min;
-    if (i % n != start || down.empty() || rulings_max > 1 || rulings_min > 1 ||
-        up.size() + down.size() + rulings_max + rulings_min != n)
-      continue;
+      if (runs.empty() || zeros > 0 || runs.back().first != sign[i]) runs.push_back({sign[i], {}});
+      runs.back().second.push_back(i);
+      zeros = 0;
+    }
+    std::size_t ups = 0;
+    for (const auto& r : runs)
+      ups += r.first == 1;
+    if (!usable || ups == 0 || ups == runs.size()) continue;
 
     auto rec = std::make_unique<Face>();
     rec->face = face;
     rec->surface.Initialize(face, Standard_False);
     rec->eps = eps;
     const gp_Trsf trsf = loc.Transformation();
-    auto node_u = [&](std::size_t s) {
-      return ruling_u(rec->surface, tri->Node(loop[s]).Transformed(trsf), u[s]);
+    auto add_node = [&](Chain& c, std::size_t s) {
+      c.nodes.push_back(loop[s]);
+      c.us.push_back(ruling_u(rec->surface, tri->Node(loop[s]).Transformed(trsf), u[s]));
+      c.vs.push_back(tri->UVNode(loop[s]).Y());
     };
-    for (std::size_t s : up) {
-      rec->a.push_back(loop[s]);
-      rec->ua.push_back(node_u(s));
-      rec->a_seg.push_back(*seg[s]);
-    }
-    rec->a.push_back(loop[(up.back() + 1) % n]);
-    rec->ua.push_back(node_u((up.back() + 1) % n));
-    // Chain b runs against the loop: from the end of the decreasing run back to its start.
-    for (auto it = down.rbegin(); it != down.rend(); ++it) {
-      rec->b.push_back(loop[(*it + 1) % n]);
-      rec->ub.push_back(node_u((*it + 1) % n));
-      rec->b_seg.push_back(*seg[*it]);
-    }
-    rec->b.push_back(loop[down.front()]);
-    rec->ub.push_back(node_u(down.front()));
-    auto points_of = [&](const std::vector<int>& nodes, const std::vector<Segment>& segs) {
-      std::vector<std::uint32_t> pts;
-      for (std::size_t i = 0; i < nodes.size(); ++i) {
-        const Segment& s = i < segs.size() ? segs[i] : segs.back();
-        pts.push_back(lines[s.e][nodes[i] == s.node_a ? s.k : s.k + 1]);
+    for (const auto& [run_sign, sides] : runs) {
+      Chain c;
+      c.forward = run_sign == 1;
+      if (c.forward) {
+        for (std::size_t s : sides) {
+          add_node(c, s);
+          c.segs.push_back(*seg[s]);
+        }
+        add_node(c, (sides.back() + 1) % n);
+      } else {
+        // Against the loop: from the end of the decreasing run back to its start.
+        for (auto it = sides.rbegin(); it != sides.rend(); ++it) {
+          add_node(c, (*it + 1) % n);
+          c.segs.push_back(*seg[*it]);
+        }
+        add_node(c, sides.front());
       }
-      return pts;
-    };
-    rec->a_pt = points_of(rec->a, rec->a_seg);
-    rec->b_pt = points_of(rec->b, rec->b_seg);
+      for (std::size_t i = 0; i < c.nodes.size(); ++i) {
+        const Segment& sg = i < c.segs.size() ? c.segs[i] : c.segs.back();
+        c.pts.push_back(lines[sg.e][c.nodes[i] == sg.node_a ? sg.k : sg.k + 1]);
+      }
+      rec->chains.push_back(std::move(c));
+    }
     faces_[f] = std::move(rec);
   }
 
@@ -314,12 +323,15 @@ RuledStrips::RuledStrips(const TopTools_IndexedMapOfShape& faces,
         us[i] = nearest;
       }
     };
-    std::vector<double> sorted_b(face.ub), sorted_a;
-    std::sort(sorted_b.begin(), sorted_b.end());
-    slide_chain(face.ua, face.a_pt, face.a_seg, sorted_b);
-    sorted_a = face.ua;
-    std::sort(sorted_a.begin(), sorted_a.end());
-    slide_chain(face.ub, face.b_pt, face.b_seg, sorted_a);
+    // Each chain against the rulings of the others (two: a against b, then b against a).
+    for (std::size_t c = 0; c < face.chains.size(); ++c) {
+      std::vector<double> others;
+      for (std::size_t d = 0; d < face.chains.size(); ++d)
+        if (d != c) others.insert(others.end(), face.chains[d].us.begin(), face.chains[d].us.end());
+      std::sort(others.begin(), others.end());
+      Chain& ch = face.chains[c];
+      slide_chain(ch.us, ch.pts, ch.segs, others);
+    }
   }
   // Other faces with a slid node on their chains see it at its new u.
   for (int f = 1; f <= nf; ++f) {
@@ -331,8 +343,8 @@ RuledStrips::RuledStrips(const TopTools_IndexedMapOfShape& faces,
         if (it != slid_.end()) us[i] = ruling_u(face.surface, it->second.where, us[i]);
       }
     };
-    update(face.ua, face.a_pt);
-    update(face.ub, face.b_pt);
+    for (Chain& c : face.chains)
+      update(c.us, c.pts);
   }
 
   for (int round = 0; round < 4; ++round) {
@@ -340,15 +352,14 @@ RuledStrips::RuledStrips(const TopTools_IndexedMapOfShape& faces,
     for (int f = 1; f <= nf; ++f) {
       if (!faces_[f]) continue;
       const Face& face = *faces_[f];
-      std::vector<ChainPoint> ca, cb;
-      std::vector<const Segment*> sa, sb;
-      expand(face, true, ca, sa);
-      expand(face, false, cb, sb);
+      std::vector<std::vector<ChainPoint>> cp(face.chains.size());
+      std::vector<std::vector<const Segment*>> cs(face.chains.size());
       std::vector<double> rulings;
-      for (const auto& p : ca)
-        rulings.push_back(p.u);
-      for (const auto& p : cb)
-        rulings.push_back(p.u);
+      for (std::size_t c = 0; c < face.chains.size(); ++c) {
+        expand(face.chains[c], face.surface, cp[c], cs[c]);
+        for (const auto& p : cp[c])
+          rulings.push_back(p.u);
+      }
       std::sort(rulings.begin(), rulings.end());
       std::vector<double> merged;
       for (double r : rulings)
@@ -380,8 +391,8 @@ RuledStrips::RuledStrips(const TopTools_IndexedMapOfShape& faces,
           }
         }
       };
-      fill(ca, sa);
-      fill(cb, sb);
+      for (std::size_t c = 0; c < face.chains.size(); ++c)
+        fill(cp[c], cs[c]);
       if (!ok) {
         continue; // no point added for it this round; its strips zigzag where unaligned
       }
@@ -404,30 +415,28 @@ RuledStrips::RuledStrips(const TopTools_IndexedMapOfShape& faces,
     segment_of_ends_[unordered(line[key.second], line[key.second + 1])] = {key.first, key.second,
                                                                            line[key.second]};
   }
-  for (int f = 1; f <= nf; ++f)
+  for (int f = 1; f <= nf; ++f) {
     faces_cut_ += faces_[f] ? 1 : 0;
+    faces_notched_ += faces_[f] && faces_[f]->chains.size() > 2 ? 1 : 0;
+  }
 }
 
-void RuledStrips::expand(const Face& face, bool chain_a, std::vector<ChainPoint>& out,
-                         std::vector<const Segment*>& out_seg) const {
-  const auto& nodes = chain_a ? face.a : face.b;
-  const auto& pts = chain_a ? face.a_pt : face.b_pt;
-  const auto& us = chain_a ? face.ua : face.ub;
-  const auto& segs = chain_a ? face.a_seg : face.b_seg;
+void RuledStrips::expand(const Chain& chain, const BRepAdaptor_Surface& surface,
+                         std::vector<ChainPoint>& out, std::vector<const Segment*>& out_seg) const {
   out.clear();
   out_seg.clear();
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
-    out.push_back({us[i], 0, nodes[i], pts[i]});
-    if (i + 1 == nodes.size()) break;
-    const Segment* s = &segs[i];
+  for (std::size_t i = 0; i < chain.nodes.size(); ++i) {
+    out.push_back({chain.us[i], 0, chain.nodes[i], chain.pts[i], chain.vs[i]});
+    if (i + 1 == chain.nodes.size()) break;
+    const Segment* s = &chain.segs[i];
     out_seg.push_back(s);
     if (const auto* ins = insertions(s->e, s->k)) {
       auto add = [&](const Insertion& x) {
-        out.push_back(
-            {ruling_u(face.surface, x.where, s->pcurve->Value(x.t).X()), x.t, -1, x.point});
+        const gp_Pnt2d uv = s->pcurve->Value(x.t);
+        out.push_back({ruling_u(surface, x.where, uv.X()), x.t, -1, x.point, uv.Y()});
         out_seg.push_back(s);
       };
-      if (s->node_a == nodes[i])
+      if (s->node_a == chain.nodes[i])
         for (const auto& x : *ins)
           add(x);
       else
@@ -437,46 +446,185 @@ void RuledStrips::expand(const Face& face, bool chain_a, std::vector<ChainPoint>
   }
 }
 
-std::vector<PointTriangle> RuledStrips::strips(int f) const {
-  std::vector<PointTriangle> out;
-  if (f <= 0 || f >= static_cast<int>(faces_.size()) || !faces_[f]) return out;
-  const Face& face = *faces_[f];
-  std::vector<ChainPoint> ca, cb;
-  std::vector<const Segment*> unused;
-  expand(face, true, ca, unused);
-  expand(face, false, cb, unused);
-  std::vector<std::uint32_t> a, b;
-  std::vector<double> ua, ub;
-  for (const auto& p : ca) {
-    a.push_back(p.point);
-    ua.push_back(p.u);
-  }
-  for (const auto& p : cb) {
-    b.push_back(p.point);
-    ub.push_back(p.u);
-  }
-  // Zip the chains in increasing u: a quad where both have a node on one ruling, else a
-  // triangle. Triangles run with the loop (a forward, b backward), as BRepMesh's did.
-  auto emit = [&](std::uint32_t p, std::uint32_t q, std::uint32_t r) {
-    if (p != q && q != r && r != p) out.push_back({p, q, r});
-  };
+namespace {
+
+using Emit = RuledStrips::Emit;
+
+/// Zips chain a (forward) and chain b (against the loop), both in increasing u, from the side
+/// (a[0], b[0]) to the side (a.back(), b.back()): a quad where both have a point on one ruling,
+/// else a triangle. Triangles run with the loop, as BRepMesh's did.
+void zip(const std::vector<RuledStrips::StripPoint>& a,
+         const std::vector<RuledStrips::StripPoint>& b, double eps, const Emit& emit) {
   const std::size_t m = a.size() - 1, n = b.size() - 1;
   std::size_t i = 0, j = 0;
   while (i < m || j < n) {
-    if (i < m && j < n && std::fabs(ua[i + 1] - ub[j + 1]) <= face.eps) {
-      emit(a[i], a[i + 1], b[j + 1]);
-      emit(a[i], b[j + 1], b[j]);
+    if (i < m && j < n && std::fabs(a[i + 1].u - b[j + 1].u) <= eps) {
+      emit(a[i].point, a[i + 1].point, b[j + 1].point);
+      emit(a[i].point, b[j + 1].point, b[j].point);
       ++i;
       ++j;
-    } else if (j == n || (i < m && ua[i + 1] < ub[j + 1])) {
-      emit(a[i], a[i + 1], b[j]);
+    } else if (j == n || (i < m && a[i + 1].u < b[j + 1].u)) {
+      emit(a[i].point, a[i + 1].point, b[j].point);
       ++i;
     } else {
-      emit(a[i], b[j + 1], b[j]);
+      emit(a[i].point, b[j + 1].point, b[j].point);
       ++j;
     }
   }
+}
+
+} // namespace
+
+std::vector<PointTriangle> RuledStrips::strips(int f, bool* unpaired) const {
+  std::vector<PointTriangle> out;
+  if (unpaired != nullptr) *unpaired = false;
+  if (f <= 0 || f >= static_cast<int>(faces_.size()) || !faces_[f]) return out;
+  const Face& face = *faces_[f];
+  std::vector<std::vector<StripPoint>> chains;
+  for (const Chain& c : face.chains) {
+    std::vector<ChainPoint> cp;
+    std::vector<const Segment*> unused;
+    expand(c, face.surface, cp, unused);
+    chains.emplace_back();
+    for (const auto& p : cp)
+      chains.back().push_back({p.u, p.v, p.point});
+  }
+  const Emit emit = [&](std::uint32_t p, std::uint32_t q, std::uint32_t r) {
+    if (p != q && q != r && r != p) out.push_back({p, q, r});
+  };
+  if (chains.size() == 2) {
+    zip(chains[0], chains[1], face.eps, emit);
+    return out;
+  }
+  std::vector<bool> forward;
+  for (const Chain& c : face.chains)
+    forward.push_back(c.forward);
+  if (!slabs(chains, forward, face.eps, emit)) {
+    if (unpaired != nullptr) *unpaired = true;
+    out.clear();
+    loop_triangles(chains, forward, out);
+  }
   return out;
+}
+
+bool RuledStrips::slabs(const std::vector<std::vector<StripPoint>>& chains,
+                        const std::vector<bool>& forward, double eps, const Emit& emit) {
+  // The u at which a chain ends; between two of them the chains that cross the slab pair off
+  // in the order of v, a forward chain with one against the loop, and each pair is zipped.
+  std::vector<double> ends;
+  for (const auto& c : chains) {
+    ends.push_back(c.front().u);
+    ends.push_back(c.back().u);
+  }
+  std::sort(ends.begin(), ends.end());
+  std::vector<double> T;
+  for (double e : ends)
+    if (T.empty() || e > T.back() + eps) T.push_back(e);
+  // The point of chain c on the ruling at t: its end there, or the point of the edge there
+  // (fill puts none within a thousandth of a segment of its end: that node stands for it).
+  auto at = [&](const std::vector<StripPoint>& c, double t, std::size_t& k) {
+    k = 0;
+    for (std::size_t i = 1; i < c.size(); ++i)
+      if (std::fabs(c[i].u - t) < std::fabs(c[k].u - t)) k = i;
+    double span = 0;
+    if (k > 0) span = std::max(span, c[k].u - c[k - 1].u);
+    if (k + 1 < c.size()) span = std::max(span, c[k + 1].u - c[k].u);
+    return std::fabs(c[k].u - t) <= std::max(eps, 2e-3 * span);
+  };
+  // The ends of chains on the ruling at t strictly between v0 and v1, from v0's side.
+  auto wall = [&](double t, const StripPoint& p0, const StripPoint& p1) {
+    std::vector<StripPoint> w;
+    const double lo = std::min(p0.v, p1.v), hi = std::max(p0.v, p1.v);
+    for (const auto& c : chains)
+      for (const StripPoint* e : {&c.front(), &c.back()})
+        if (std::fabs(e->u - t) <= eps && e->v > lo && e->v < hi && e->point != p0.point &&
+            e->point != p1.point && std::none_of(w.begin(), w.end(), [&](const StripPoint& x) {
+              return x.point == e->point;
+            }))
+          w.push_back(*e);
+    std::sort(w.begin(), w.end(), [&](const StripPoint& x, const StripPoint& y) {
+      return std::fabs(x.v - p0.v) < std::fabs(y.v - p0.v);
+    });
+    w.insert(w.begin(), p0);
+    w.push_back(p1);
+    return w;
+  };
+  for (std::size_t s = 0; s + 1 < T.size(); ++s) {
+    const double t0 = T[s], t1 = T[s + 1], mid = 0.5 * (t0 + t1);
+    struct Piece {
+      std::size_t c, i0, i1;
+      double v;
+    };
+    std::vector<Piece> active;
+    for (std::size_t c = 0; c < chains.size(); ++c) {
+      const auto& ch = chains[c];
+      if (ch.front().u > t0 + eps || ch.back().u < t1 - eps) continue;
+      Piece p{c, 0, 0, 0};
+      if (!at(ch, t0, p.i0) || !at(ch, t1, p.i1) || p.i1 <= p.i0) return false;
+      std::size_t k = p.i0;
+      while (k + 1 < p.i1 && ch[k + 1].u < mid)
+        ++k;
+      const StripPoint &x = ch[k], &y = ch[k + 1];
+      p.v = y.u > x.u ? x.v + (y.v - x.v) * (mid - x.u) / (y.u - x.u) : x.v;
+      active.push_back(p);
+    }
+    if (active.size() % 2 != 0) return false;
+    std::sort(active.begin(), active.end(),
+              [](const Piece& x, const Piece& y) { return x.v < y.v; });
+    for (std::size_t k = 0; k < active.size(); k += 2) {
+      const Piece *pa = &active[k], *pb = &active[k + 1];
+      if (forward[pa->c] == forward[pb->c]) return false;
+      if (!forward[pa->c]) std::swap(pa, pb);
+      std::vector<StripPoint> a(chains[pa->c].begin() + long(pa->i0),
+                                chains[pa->c].begin() + long(pa->i1) + 1);
+      std::vector<StripPoint> b(chains[pb->c].begin() + long(pb->i0),
+                                chains[pb->c].begin() + long(pb->i1) + 1);
+      // Ends of other chains on the slab's sides: a fan from the next point of a (left) and the
+      // last but one of b (right) takes them in; the zip covers what lies between.
+      const auto left = wall(t0, a.front(), b.front());
+      const auto right = wall(t1, a.back(), b.back());
+      if (left.size() > 2) {
+        for (std::size_t i = 0; i + 1 < left.size(); ++i)
+          emit(left[i].point, a[1].point, left[i + 1].point);
+        a.erase(a.begin());
+      }
+      const StripPoint apex = b[b.size() - 2];
+      if (right.size() > 2) b.pop_back();
+      zip(a, b, eps, emit);
+      if (right.size() > 2)
+        for (std::size_t i = 0; i + 1 < right.size(); ++i)
+          emit(right[i].point, right[i + 1].point, apex.point);
+    }
+  }
+  return true;
+}
+
+void RuledStrips::loop_triangles(const std::vector<std::vector<StripPoint>>& chains,
+                                 const std::vector<bool>& forward,
+                                 std::vector<PointTriangle>& out) {
+  // The loop with its added points, triangulated in (u, v): no quads, but every point of the
+  // edges (the planar faces beside it have them) is a corner.
+  std::vector<StripPoint> loop;
+  for (std::size_t c = 0; c < chains.size(); ++c) {
+    std::vector<StripPoint> pts = chains[c];
+    if (!forward[c]) std::reverse(pts.begin(), pts.end());
+    for (const auto& p : pts)
+      if (loop.empty() || loop.back().point != p.point) loop.push_back(p);
+  }
+  if (loop.size() > 1 && loop.front().point == loop.back().point) loop.pop_back();
+  std::vector<Point3> uv;
+  std::vector<std::size_t> idx;
+  double area = 0;
+  for (std::size_t i = 0; i < loop.size(); ++i) {
+    uv.push_back({loop[i].u, loop[i].v, 0});
+    idx.push_back(i);
+    const auto& q = loop[(i + 1) % loop.size()];
+    area += loop[i].u * q.v - q.u * loop[i].v;
+  }
+  std::vector<std::array<std::size_t, 3>> tris;
+  if (!triangulate_region(uv, {idx}, {0, 0, area > 0 ? 1.0 : -1.0}, tris)) return;
+  for (const auto& t : tris)
+    out.push_back({loop[t[0]].point, loop[t[1]].point, loop[t[2]].point});
 }
 
 std::vector<std::pair<std::uint32_t, gp_Pnt>> RuledStrips::slid_points() const {
@@ -489,8 +637,8 @@ std::vector<std::pair<std::uint32_t, gp_Pnt>> RuledStrips::slid_points() const {
 std::vector<std::uint32_t> RuledStrips::chain_points(int f) const {
   std::vector<std::uint32_t> out;
   if (f <= 0 || f >= static_cast<int>(faces_.size()) || !faces_[f]) return out;
-  out = faces_[f]->a_pt;
-  out.insert(out.end(), faces_[f]->b_pt.begin(), faces_[f]->b_pt.end());
+  for (const Chain& c : faces_[f]->chains)
+    out.insert(out.end(), c.pts.begin(), c.pts.end());
   return out;
 }
 

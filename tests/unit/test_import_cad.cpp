@@ -2,6 +2,7 @@
 // written as BREP, STEP and IGES, read back; the bad files of the corpus.
 #include "collarmesh/errors.hpp"
 #include "readers.hpp"
+#include "ruled_strips.hpp"
 
 #include <gtest/gtest.h>
 
@@ -738,6 +739,98 @@ TEST(ImportCadCorpus, StripFacesNarrowerThanTheirEdgesToleranceAreHealed) {
     EXPECT_NEAR(soup.reference_volume, volume_as_read, 1e-4 * volume_as_read);
     EXPECT_NEAR(soup_volume(soup), volume_as_read, 0.01 * volume_as_read);
   }
+}
+
+// --- a ruled face with a notch: its boundary has more than two u-monotone chains ----------
+
+/// The (u, v) region of a cylinder's face with a notch cut into it from the side at u = 0: the
+/// outer boundary v in [0, 10], u in [0, 10], less u in [0, 4] x v in [1, 9]. Chains in the
+/// loop's order (counter-clockwise), each in increasing u: the bottom (forward), the top
+/// (against), the notch's top (forward) and its bottom (against). `point` numbers them.
+std::vector<std::vector<importers::RuledStrips::StripPoint>> notch_chains() {
+  return {{{0, 0, 0}, {2, 0, 1}, {4, 0, 2}, {7, 0, 3}, {10, 0, 4}},
+          {{0, 10, 9}, {2, 10, 8}, {4, 10, 7}, {7, 10, 6}, {10, 10, 5}},
+          {{0, 9, 10}, {2, 9, 11}, {4, 9, 12}},
+          {{0, 1, 15}, {2, 1, 14}, {4, 1, 13}}};
+}
+
+/// Twice the signed (u, v) area of each triangle, by the points' numbers.
+std::vector<double> uv_areas(const std::vector<std::vector<importers::RuledStrips::StripPoint>>& c,
+                             const std::vector<importers::PointTriangle>& tris) {
+  std::map<std::uint32_t, std::array<double, 2>> uv;
+  for (const auto& chain : c)
+    for (const auto& p : chain)
+      uv[p.point] = {p.u, p.v};
+  std::vector<double> out;
+  for (const auto& t : tris) {
+    const auto &a = uv.at(t[0]), &b = uv.at(t[1]), &d = uv.at(t[2]);
+    out.push_back((b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0]));
+  }
+  return out;
+}
+
+TEST(RuledStrips, NotchedChainsPairOffInSlabsBetweenRulings) {
+  // Slab u in [0, 4]: bottom with the notch's bottom, notch's top with the top; slab [4, 10]:
+  // bottom with top, the notch's two corners on its left side. Every triangle has its corners
+  // on two rulings (so a quad of them is planar on a cylinder) and runs with the loop; together
+  // they cover the region once: area 100 - 4 * 8.
+  const auto chains = notch_chains();
+  std::vector<importers::PointTriangle> tris;
+  const bool ok =
+      importers::RuledStrips::slabs(chains, {true, false, true, false}, 1e-9,
+                                    [&](std::uint32_t p, std::uint32_t q, std::uint32_t r) {
+                                      tris.push_back({p, q, r});
+                                    });
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(tris.size(), 14u);
+  double area = 0;
+  for (double a : uv_areas(chains, tris)) {
+    EXPECT_GT(a, 0);
+    area += a / 2;
+  }
+  EXPECT_NEAR(area, 68, 1e-12);
+  std::set<std::uint32_t> corners;
+  for (const auto& t : tris)
+    corners.insert(t.begin(), t.end());
+  EXPECT_EQ(corners.size(), 16u); // every point of the loop is a corner
+}
+
+TEST(RuledStrips, ChainsWithoutAPointAtASlabSideFallBackToTheLoop) {
+  // The bottom lacks its point at u = 4, where the notch ends: the slab [4, 10] has no side
+  // there on it, so slabs refuses, and the loop is triangulated in (u, v) instead, still with
+  // every point a corner and the same area.
+  auto chains = notch_chains();
+  chains[0].erase(chains[0].begin() + 2);
+  const std::vector<bool> forward{true, false, true, false};
+  EXPECT_FALSE(importers::RuledStrips::slabs(chains, forward, 1e-9,
+                                             [](std::uint32_t, std::uint32_t, std::uint32_t) {}));
+  std::vector<importers::PointTriangle> tris;
+  importers::RuledStrips::loop_triangles(chains, forward, tris);
+  EXPECT_EQ(tris.size(), 13u); // 15 points on one loop
+  double area = 0;
+  for (double a : uv_areas(chains, tris)) {
+    EXPECT_GT(a, 0);
+    area += a / 2;
+  }
+  EXPECT_NEAR(area, 68, 1e-12);
+}
+
+TEST(ImportCad, CylinderWithANotchIsCutInSlabs) {
+  // A slot cut into a cylinder's side between z = 10 and 70 leaves its lateral face a boundary
+  // of six u-monotone chains (the seam runs through the slot): it is cut in slabs, and the
+  // surface stays closed, with OpenCASCADE's volume. (BRepMesh's own triangles of this face
+  // happen to be aligned already; the lever's, in test_import_cad_plc, are not.)
+  TopoDS_Shape cylinder =
+      BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 10, 80).Shape();
+  TopoDS_Shape slot = BRepPrimAPI_MakeBox(gp_Pnt(5, -20, 10), 20, 40, 60).Shape();
+  BRepAlgoAPI_Cut cut(cylinder, slot);
+  ASSERT_TRUE(cut.IsDone());
+  const auto soup = read_cad(write_step(cut.Shape(), "notched_cylinder"), {});
+  EXPECT_TRUE(has_note(soup, "1 notched, cut in slabs")) << soup.notes.size();
+  EXPECT_FALSE(has_note(soup, "did not pair off"));
+  expect_closed_manifold(soup);
+  ASSERT_GT(soup.reference_volume, 0);
+  EXPECT_NEAR(soup_volume(soup), soup.reference_volume, 0.01 * soup.reference_volume);
 }
 
 } // namespace

@@ -116,6 +116,25 @@ INSTANTIATE_TEST_SUITE_P(Corpus, CadPart,
                                            "bug3883_xr2-ct-214_l-bracket.stp",
                                            "bug3883_xr2-ct-214_plate.stp"));
 
+TEST(CadPart, NotchedCylinderTangentToAPlaneIsCutInSlabs) {
+  // The lever's quarter cylinder is tangent to a plane along a line and has a slot cut into it
+  // from that line. BRepMesh fanned the face from a corner on the line: fan triangles met the
+  // plane at that corner only, 0.063 degrees apart, and a conforming mesh needs vertices at
+  // that gap's spacing over their area. Cut in slabs between the rulings where its boundary
+  // turns back, the face meets the plane only along the tangent line, in its first strip
+  // (0.78 degrees: half the strip's angle), and nowhere at a point below 3.8 degrees.
+  COLLARMESH_CORPUS_OR_SKIP(path, "step/bm2_ec_lever-A.stp");
+  const auto soup = importers::read_cad(path, {});
+  const auto a = analyze(soup);
+  ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  bool noted = false;
+  for (const auto& n : soup.notes)
+    noted = noted || n.find("1 notched, cut in slabs") != std::string::npos;
+  EXPECT_TRUE(noted);
+  EXPECT_GE(a.angles.facet_facet_point.min_deg, 3.8);
+  EXPECT_GE(a.angles.theta_star_deg(), 0.77);
+}
+
 TEST(CadAssembly, EighteenSolidsShareTheirContactsAndValidate) {
   // trj2_as1: blocks and bolts that touch; the bolt heads' discs touch the blocks' face edges,
   // so those faces have holes touching their outer boundary.
