@@ -18,6 +18,7 @@
 #include <CGAL/spatial_sort.h>
 
 #include <algorithm>
+#include <initializer_list>
 #include <iterator>
 #include <stdexcept>
 #include <string>
@@ -188,6 +189,23 @@ struct Delaunay::Impl {
     const CellHandle c = dt.locate(p, lt, li, lj, start);
     if (lt == Dt::VERTEX) return {c->vertex(li), false};
     return {dt.insert(p, lt, c, li, lj), true};
+  }
+
+  // Whether the cell that holds q, walking from a cell of `from`, or the cell across the facet q
+  // lies on, has every vertex of `vs`: a proof that they span a face (an edge, a triangle) of
+  // the triangulation, where q is a point of that face. No proof of the contrary (q is rounded).
+  // The walk is a few cells; the star of a vertex is its degree, and on a surface grazing
+  // another (bm2_ec_lever-A.stp) degrees near 1400 made computing stars most of the run.
+  bool walk_finds(const K::Point_3& q, VertexHandle from,
+                  std::initializer_list<VertexHandle> vs) const {
+    Dt::Locate_type lt;
+    int li = 0, lj = 0;
+    const CellHandle c = dt.locate(q, lt, li, lj, from->cell());
+    auto has_all = [&](CellHandle x) {
+      return std::all_of(vs.begin(), vs.end(), [&](VertexHandle v) { return x->has_vertex(v); });
+    };
+    if (has_all(c)) return true;
+    return lt == Dt::FACET && has_all(c->neighbor(li));
   }
 
   // The cell holding q, located from `hint`; a null handle when q is a vertex.
@@ -373,6 +391,12 @@ bool Delaunay::is_edge(VertexId a, VertexId b) const {
   // Each insertion forgets its neighbours' stars: search a star still known if there is one
   // (the smaller if both are), rather than recompute one only to compare sizes.
   const bool known_a = I.star_known[a], known_b = I.star_known[b];
+  // Neither star known: a walk to the midpoint first, which finds an edge that is there.
+  if (!known_a && !known_b && I.dt.dimension() == 3) {
+    const VertexHandle ha = I.handles[a], hb = I.handles[b];
+    I.visits += 1;
+    if (I.walk_finds(CGAL::midpoint(ha->point(), hb->point()), ha, {ha, hb})) return true;
+  }
   if (known_b && (!known_a || I.degree(b) < I.degree(a))) std::swap(a, b);
   const auto& n = I.neighbour_ids(a);
   I.visits += 1;
@@ -389,8 +413,15 @@ std::vector<CellVertices> Delaunay::incident_cells(VertexId v) const {
 bool Delaunay::is_face(VertexId a, VertexId b, VertexId c) const {
   Impl& I = *impl_;
   if (I.dt.dimension() < 3 || a == b || a == c || b == c) return false;
-  // Its three edges first, from the cached neighbours; then CGAL's test, which walks the star
-  // of its first corner: the one of fewest neighbours.
+  // A walk to its centroid finds a face that is there. Else its three edges, from the cached
+  // neighbours; then CGAL's test, which walks the star of its first corner: the one of fewest
+  // neighbours.
+  {
+    const VertexHandle ha = I.handle(a), hb = I.handle(b), hc = I.handle(c);
+    ++I.visits;
+    if (I.walk_finds(CGAL::centroid(ha->point(), hb->point(), hc->point()), ha, {ha, hb, hc}))
+      return true;
+  }
   if (!is_edge(a, b) || !is_edge(a, c) || !is_edge(b, c)) return false;
   std::array<VertexId, 3> v{a, b, c};
   // (the edge tests above have left at least one star known: an unknown one counts as large)
