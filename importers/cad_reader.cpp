@@ -97,6 +97,8 @@
 #include <XSControl_TransferReader.hxx>
 #include <XSControl_WorkSession.hxx>
 #include <gp_Pln.hxx>
+#include <gp_Pnt2d.hxx>
+#include <gp_Vec.hxx>
 
 #include <fcntl.h>
 #include <poll.h>
@@ -1292,6 +1294,86 @@ void add_region_seeds(const TopoDS_Shape& shape, const TopTools_IndexedMapOfShap
 
 using NodeTriangle = std::array<int, 3>;
 
+/// BRepMesh may put a node of a curved face's interior a sliver's width from the face's
+/// boundary. On bug32596_abc_0_13.step a face of revolution, tangent to a plane along an edge
+/// 0.6 long, has a node 6.9e-4 from that edge and 1.7e-7 off the plane: its two triangles on the
+/// edge met the plane's facet at a point only, 0.063 degrees apart (theta*), where a conforming
+/// mesh needs vertices at that gap's spacing. Such a node, whose distance from a boundary side
+/// of one of its triangles is below a hundredth of that side, is removed (it is within that of
+/// the boundary, far inside the deflection), and the hole is triangulated anew in the face's
+/// (u, v). `boundary[node]`: the node is on an edge of the face. Returns the nodes removed.
+int remove_nodes_pinned_to_boundary(const Handle(Poly_Triangulation) & tri,
+                                    const std::vector<char>& boundary,
+                                    std::vector<NodeTriangle>& tris) {
+  if (!tri->HasUVNodes()) return 0;
+  std::set<std::pair<int, int>> sides;
+  for (const auto& t : tris)
+    for (int i = 0; i < 3; ++i)
+      sides.insert({t[i], t[(i + 1) % 3]});
+  std::set<int> pinned;
+  for (const auto& t : tris)
+    for (int i = 0; i < 3; ++i) {
+      const int a = t[i], b = t[(i + 1) % 3], c = t[(i + 2) % 3];
+      if (boundary[c] || sides.count({b, a})) continue; // (a, b) is no boundary side
+      const gp_Pnt pa = tri->Node(a), pb = tri->Node(b), pc = tri->Node(c);
+      const gp_Vec ab(pa, pb), ac(pa, pc);
+      const double side = ab.Magnitude();
+      if (side > 0 && ab.Crossed(ac).Magnitude() / side < 1e-2 * side) pinned.insert(c);
+    }
+  int removed = 0;
+  for (int c : pinned) {
+    // The link of c: the sides opposite it, one cycle around it.
+    std::map<int, int> next;
+    std::vector<std::size_t> star;
+    bool ok = true;
+    for (std::size_t k = 0; k < tris.size() && ok; ++k) {
+      const auto& t = tris[k];
+      for (int i = 0; i < 3; ++i)
+        if (t[i] == c) {
+          star.push_back(k);
+          ok = next.emplace(t[(i + 1) % 3], t[(i + 2) % 3]).second;
+        }
+    }
+    if (!ok || star.size() < 3) continue;
+    std::vector<int> cycle{next.begin()->first};
+    while (cycle.size() <= next.size()) {
+      auto it = next.find(cycle.back());
+      if (it == next.end() || it->second == cycle.front()) break;
+      cycle.push_back(it->second);
+    }
+    if (cycle.size() != next.size() || next.count(cycle.back()) == 0 ||
+        next.at(cycle.back()) != cycle.front())
+      continue;
+    std::vector<Point3> uv;
+    std::vector<std::size_t> loop;
+    double area = 0;
+    for (std::size_t i = 0; i < cycle.size(); ++i) {
+      const gp_Pnt2d p = tri->UVNode(cycle[i]), q = tri->UVNode(cycle[(i + 1) % cycle.size()]);
+      uv.push_back({p.X(), p.Y(), 0});
+      loop.push_back(i);
+      area += p.X() * q.Y() - q.X() * p.Y();
+    }
+    std::vector<std::array<std::size_t, 3>> fill;
+    if (area == 0 || !triangulate_region(uv, {loop}, {0, 0, area > 0 ? 1.0 : -1.0}, fill) ||
+        fill.size() != cycle.size() - 2)
+      continue;
+    std::vector<NodeTriangle> kept;
+    std::size_t s = 0;
+    for (std::size_t k = 0; k < tris.size(); ++k) {
+      if (s < star.size() && star[s] == k) {
+        ++s;
+        continue;
+      }
+      kept.push_back(tris[k]);
+    }
+    for (const auto& t : fill)
+      kept.push_back({cycle[t[0]], cycle[t[1]], cycle[t[2]]});
+    tris.swap(kept);
+    ++removed;
+  }
+  return removed;
+}
+
 /// The face's edges as its triangulation knows them: explored from the FORWARD face, so that a
 /// seam edge comes with the orientation BRepMesh stored its two polygons under.
 TopExp_Explorer face_edges(const TopoDS_Face& face) {
@@ -1602,6 +1684,8 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
   std::vector<int> untriangulated;
   std::vector<int> retriangulation_failed;
   std::vector<int> unpaired_faces;
+  std::vector<int> pinned_faces;
+  int pinned_nodes = 0;
   long dropped = 0, conflicts = 0, unmapped_edges = 0, ruled_moved = 0, ruled_refused = 0;
   double ruled_largest = 0;
   for (int f = 1; f <= nf; ++f) {
@@ -1651,6 +1735,15 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
       NodeTriangle nt;
       tri->Triangle(t).Get(nt[0], nt[1], nt[2]);
       node_tris.push_back(nt);
+    }
+    if (BRepAdaptor_Surface(face, Standard_False).GetType() != GeomAbs_Plane) {
+      std::vector<char> on_boundary(node_point.size(), 0);
+      for (std::size_t k = 0; k < node_point.size(); ++k)
+        on_boundary[k] = node_point[k] >= 0;
+      if (const int n = remove_nodes_pinned_to_boundary(tri, on_boundary, node_tris); n > 0) {
+        pinned_nodes += n;
+        pinned_faces.push_back(f);
+      }
     }
     const double face_tolerance = BRep_Tool::Tolerance(face);
     auto point_of = [&](int node) -> std::uint32_t {
@@ -1763,6 +1856,11 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
           count_of(static_cast<int>(with_gaps.size()), "B-rep face", "B-rep faces"),
           id_list(with_gaps)));
   }
+  if (pinned_nodes > 0)
+    soup.notes.push_back(fmt::format(
+        "{} of curved B-rep faces removed ({}): BRepMesh put them within a hundredth of a "
+        "boundary side's length from that side; the holes were triangulated anew in (u, v)",
+        count_of(pinned_nodes, "interior node", "interior nodes"), id_list(pinned_faces)));
   if (!unpaired_faces.empty())
     soup.notes.push_back(fmt::format(
         "{} ({}) notched: their boundary chains did not pair off in slabs, so each was "

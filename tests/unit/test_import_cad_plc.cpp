@@ -135,6 +135,22 @@ TEST(CadPart, NotchedCylinderTangentToAPlaneIsCutInSlabs) {
   EXPECT_GE(a.angles.theta_star_deg(), 0.77);
 }
 
+TEST(CadPart, InteriorNodesPinnedToTheBoundaryAreRemoved) {
+  // abc_0_13's faces of revolution are tangent to planes along edges, and BRepMesh put a node of
+  // four of them 6.9e-4 from such an edge (0.6 long) and 1.7e-7 off the plane: their triangles on
+  // the edge met the plane's facet at a point only, 0.063 degrees apart (theta*). Removed, the
+  // least angle is 0.34 degrees, between two facets of a cylinder at a point.
+  COLLARMESH_CORPUS_OR_SKIP(path, "step/bug32596_abc_0_13.step");
+  const auto soup = importers::read_cad(path, {});
+  const auto a = analyze(soup);
+  ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  bool noted = false;
+  for (const auto& n : soup.notes)
+    noted = noted || n.find("4 interior nodes of curved B-rep faces removed") != std::string::npos;
+  EXPECT_TRUE(noted);
+  EXPECT_GE(a.angles.theta_star_deg(), 0.34);
+}
+
 TEST(CadAssembly, EighteenSolidsShareTheirContactsAndValidate) {
   // trj2_as1: blocks and bolts that touch; the bolt heads' discs touch the blocks' face edges,
   // so those faces have holes touching their outer boundary.
