@@ -120,6 +120,9 @@ public:
     // sides are the flood fill's, on a conforming mesh: the tags kept up cell by cell can drift
     // across a facet (on tests/data/hand-1143-cone.off, after the sliver phase, 100 flat cells
     // of a boundary facet had domain tags on both sides, and splitting them cascaded).
+    // (The phase is named for the guard's report and the progress bar: before these rounds had
+    // their own names, a run stopped here was reported in the quality or sliver phase.)
+    phase_ = "flat cell";
     rescan_and_conform();
     tag();
     for (int round = 0; round < 16 && split_flat_on_internal_facets() > 0; ++round) {
@@ -135,6 +138,7 @@ public:
     // Each round starts conforming: phase 2's queue can miss a subfacet whose split point was
     // rejected (as in phase 1), and a fill through the gap it leaves tags the domain away
     // (tests/data/hand-1143-cone.off: 4 such subfacets, and an empty domain without this scan).
+    phase_ = "retag";
     for (int round = 0; round < 8; ++round) {
       const std::size_t before = dt_.size();
       if (edits_ != tagged_at_) rescan_and_conform(); // else the flat split's scan stands

@@ -33,7 +33,7 @@
 namespace collarmesh {
 
 struct RefineProgress {
-  const char* phase = ""; ///< "conform", "quality" or "slivers"
+  const char* phase = ""; ///< "conform", "quality", "slivers", then "flat cell" and "retag"
   std::size_t vertices = 0;
   std::size_t queued = 0; ///< elements waiting in the queues
   double seconds = 0;
