@@ -1345,18 +1345,10 @@ int remove_nodes_pinned_to_boundary(const Handle(Poly_Triangulation) & tri,
         next.at(cycle.back()) != cycle.front())
       continue;
     std::vector<Point3> uv;
-    std::vector<std::size_t> loop;
-    double area = 0;
-    for (std::size_t i = 0; i < cycle.size(); ++i) {
-      const gp_Pnt2d p = tri->UVNode(cycle[i]), q = tri->UVNode(cycle[(i + 1) % cycle.size()]);
-      uv.push_back({p.X(), p.Y(), 0});
-      loop.push_back(i);
-      area += p.X() * q.Y() - q.X() * p.Y();
-    }
+    for (int node : cycle)
+      uv.push_back({tri->UVNode(node).X(), tri->UVNode(node).Y(), 0});
     std::vector<std::array<std::size_t, 3>> fill;
-    if (area == 0 || !triangulate_region(uv, {loop}, {0, 0, area > 0 ? 1.0 : -1.0}, fill) ||
-        fill.size() != cycle.size() - 2)
-      continue;
+    if (!triangulate_plane_loop(uv, fill) || fill.size() != cycle.size() - 2) continue;
     std::vector<NodeTriangle> kept;
     std::size_t s = 0;
     for (std::size_t k = 0; k < tris.size(); ++k) {
@@ -1429,8 +1421,9 @@ SnapResult snap_to_face_planes(SurfaceSoup& soup, const std::vector<double>& tol
   return snap_to_planes(soup.points, equations, tolerance);
 }
 
-/// Thrown when a planar face could not be triangulated anew with the points added for the faces
-/// cut in strips beside it: the soup is then built again without strips.
+/// Thrown when a face could not be triangulated anew with the points added for the faces cut in
+/// strips (a planar face beside them, or a notched ruled face): the soup is then built again
+/// without strips.
 struct StripsFailed {
   std::string faces;
 };
@@ -1757,6 +1750,9 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
     bool unpaired = false;
     std::vector<PointTriangle> strips = ruled.strips(f, &unpaired);
     if (unpaired) unpaired_faces.push_back(f);
+    // A cut face's edges carry added points that its BRepMesh triangles lack: a cut face left
+    // without triangles is read again with no face cut, as a planar face that fails is.
+    if (strips.empty() && ruled.cut(f)) retriangulation_failed.push_back(f);
     if (!strips.empty()) {
       for (auto t : strips) {
         if (flip) std::swap(t[1], t[2]);
@@ -2139,8 +2135,9 @@ bool write_all(int fd, const std::uint8_t* data, std::size_t size) {
       soup = build_soup(path, format, options, stage, true);
     } catch (const StripsFailed& failed) {
       soup = build_soup(path, format, options, stage, true);
-      soup.notes.push_back(fmt::format("planar B-rep faces {} could not be triangulated anew with "
-                                       "the points of strips beside them: no face is cut in strips",
+      soup.notes.push_back(fmt::format("B-rep faces {} could not be triangulated anew with the "
+                                       "points of strips (planar faces beside them, or notched "
+                                       "ruled faces): no face is cut in strips",
                                        failed.faces));
     }
     result = {{"ok", true}, {"soup", soup_to_json(soup)}};

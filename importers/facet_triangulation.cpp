@@ -330,6 +330,17 @@ bool triangulate_region(const std::vector<Point3>& points,
   return !tris.empty();
 }
 
+bool triangulate_plane_loop(const std::vector<Point3>& loop,
+                            std::vector<std::array<std::size_t, 3>>& tris) {
+  tris.clear();
+  const double turn = newell_normal(loop).z; // twice the signed area
+  if (loop.size() < 3 || turn == 0) return false;
+  std::vector<std::size_t> index(loop.size());
+  for (std::size_t i = 0; i < loop.size(); ++i)
+    index[i] = i;
+  return triangulate_region(loop, {index}, {0, 0, turn > 0 ? 1.0 : -1.0}, tris);
+}
+
 namespace {
 Point3 cross(const Point3& a, const Point3& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};

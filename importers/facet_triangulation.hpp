@@ -36,6 +36,12 @@ bool triangulate_region(const std::vector<Point3>& points,
                         const std::vector<std::vector<std::size_t>>& loops, const Point3& normal,
                         std::vector<std::array<std::size_t, 3>>& tris);
 
+/// Triangulates a simple polygon lying in the plane z = 0 (a face's (u, v) as x, y): `tris`
+/// index into `loop` and turn as the loop does. No new points. False if it encloses no area or
+/// cannot be triangulated.
+bool triangulate_plane_loop(const std::vector<Point3>& loop,
+                            std::vector<std::array<std::size_t, 3>>& tris);
+
 /// Triangulates a closed polygon in space that need not be planar, with no new points: the
 /// constrained Delaunay triangulation of its projection on its Newell plane when that is a
 /// simple polygon, else CGAL's hole filling (triangles of least area); `tris` index into

@@ -613,16 +613,10 @@ void RuledStrips::loop_triangles(const std::vector<std::vector<StripPoint>>& cha
   }
   if (loop.size() > 1 && loop.front().point == loop.back().point) loop.pop_back();
   std::vector<Point3> uv;
-  std::vector<std::size_t> idx;
-  double area = 0;
-  for (std::size_t i = 0; i < loop.size(); ++i) {
-    uv.push_back({loop[i].u, loop[i].v, 0});
-    idx.push_back(i);
-    const auto& q = loop[(i + 1) % loop.size()];
-    area += loop[i].u * q.v - q.u * loop[i].v;
-  }
+  for (const auto& p : loop)
+    uv.push_back({p.u, p.v, 0});
   std::vector<std::array<std::size_t, 3>> tris;
-  if (!triangulate_region(uv, {idx}, {0, 0, area > 0 ? 1.0 : -1.0}, tris)) return;
+  if (!triangulate_plane_loop(uv, tris)) return; // strips() is then empty: see cut()
   for (const auto& t : tris)
     out.push_back({loop[t[0]].point, loop[t[1]].point, loop[t[2]].point});
 }
@@ -632,6 +626,10 @@ std::vector<std::pair<std::uint32_t, gp_Pnt>> RuledStrips::slid_points() const {
   for (const auto& [point, slide] : slid_)
     out.emplace_back(point, slide.where);
   return out;
+}
+
+bool RuledStrips::cut(int f) const {
+  return f > 0 && f < static_cast<int>(faces_.size()) && faces_[f];
 }
 
 std::vector<std::uint32_t> RuledStrips::chain_points(int f) const {

@@ -68,6 +68,10 @@ public:
   /// that its loop was triangulated in (u, v) instead.
   std::vector<PointTriangle> strips(int f, bool* unpaired = nullptr) const;
 
+  /// Whether face f is cut in strips: its edges may have added points, so its own BRepMesh
+  /// triangles no longer fit them (strips(f) empty for such a face is a failure).
+  bool cut(int f) const;
+
   /// The points of face f's chains (its boundary but the added points), if it is cut in strips.
   std::vector<std::uint32_t> chain_points(int f) const;
   /// p moved onto face f's surface, along the ruling's normal (so its ruling stays). The quads
