@@ -12,6 +12,7 @@
 #include <TopTools_IndexedMapOfShape.hxx>
 #include <TopoDS.hxx>
 
+#include <algorithm>
 #include <map>
 #include <set>
 
@@ -24,6 +25,11 @@ struct BrepFacts {
   std::set<std::int64_t> planar_faces;
   std::set<std::int64_t> edges; ///< not degenerated
 };
+
+bool has_note(const SurfaceSoup& soup, const std::string& words) {
+  return std::any_of(soup.notes.begin(), soup.notes.end(),
+                     [&](const std::string& n) { return n.find(words) != std::string::npos; });
+}
 
 BrepFacts brep_facts(const std::string& path) {
   BrepFacts facts;
@@ -92,10 +98,7 @@ TEST_P(CadPart, CylindersAreCutInQuadsBetweenRulings) {
   const auto soup = importers::read_cad(path, {});
   const auto a = analyze(soup);
   ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
-  bool noted = false;
-  for (const auto& n : soup.notes)
-    noted = noted || n.find("tessellated in strips between rulings") != std::string::npos;
-  EXPECT_TRUE(noted);
+  EXPECT_TRUE(has_note(soup, "tessellated in strips between rulings"));
   std::size_t cylinder_facets = 0;
   for (const auto& f : a.plc().facets) {
     if (a.plc().sources[f.source].name != "cylinder") continue;
@@ -127,10 +130,7 @@ TEST(CadPart, NotchedCylinderTangentToAPlaneIsCutInSlabs) {
   const auto soup = importers::read_cad(path, {});
   const auto a = analyze(soup);
   ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
-  bool noted = false;
-  for (const auto& n : soup.notes)
-    noted = noted || n.find("1 notched, cut in slabs") != std::string::npos;
-  EXPECT_TRUE(noted);
+  EXPECT_TRUE(has_note(soup, "1 notched, cut in slabs"));
   EXPECT_GE(a.angles.facet_facet_point.min_deg, 3.8);
   EXPECT_GE(a.angles.theta_star_deg(), 0.77);
 }
@@ -144,10 +144,7 @@ TEST(CadPart, InteriorNodesPinnedToTheBoundaryAreRemoved) {
   const auto soup = importers::read_cad(path, {});
   const auto a = analyze(soup);
   ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
-  bool noted = false;
-  for (const auto& n : soup.notes)
-    noted = noted || n.find("4 interior nodes of curved B-rep faces removed") != std::string::npos;
-  EXPECT_TRUE(noted);
+  EXPECT_TRUE(has_note(soup, "4 interior nodes of curved B-rep faces removed"));
   EXPECT_GE(a.angles.theta_star_deg(), 0.34);
 }
 
