@@ -148,6 +148,7 @@ int mesh_command(MeshOptions options, bool as_json) {
   for (const auto& gs : c.groomed.segments)
     seg_points.push_back(gs.points);
   const CollarRegion region = CollarRegion::of(c.groomed.plc, st.sharp, seg_points);
+  const CollarTetrahedra in_collar(region, c.groomed.plc, tri);
   for (const auto& t : mesh.tets) {
     const double r = robust_radius_edge_ratio(mesh.points[t[0]], mesh.points[t[1]],
                                               mesh.points[t[2]], mesh.points[t[3]]);
@@ -159,7 +160,9 @@ int mesh_command(MeshOptions options, bool as_json) {
     if (r > options.groom.params.mu) {
       const auto& p = mesh.points;
       const Point3 x = robust_circumcentre(p[t[0]], p[t[1]], p[t[2]], p[t[3]]);
-      if (region.contains(x)) ++above_in_collar;
+      const Point3 g =
+          geom::mul(0.25, geom::add(geom::add(p[t[0]], p[t[1]]), geom::add(p[t[2]], p[t[3]])));
+      if (in_collar.contains(g, x)) ++above_in_collar;
     }
   }
   const double fraction = mesh.tets.empty() ? 0 : double(above) / double(mesh.tets.size());

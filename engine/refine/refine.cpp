@@ -792,7 +792,12 @@ private:
     };
     const Beyond past = beyond(cv, x);
     if (past.facet >= 0) {
-      if (in_region) return leave();
+      // x beyond a facet is dealt with where the walk meets it, so the adaptive rule asks the
+      // region there too. A flat tetrahedron across a fold (two facets a small angle apart) has
+      // its corners and that point by the segment, its circumcentre far out: splitting the
+      // collar's subfacets there split the segment, shrank the region, and let the next one in
+      // (bm2_ec_lever-A.stp, 0.78 degrees).
+      if (in_region || region_.contains(past.at)) return leave();
       count_rejected();
       // A sliver's point beyond a facet splits nothing: a sliver's circumsphere is no measure of
       // the subfacets near it, and splits towards a corner of small angle cascaded there

@@ -2,6 +2,11 @@
 // collar_region.hpp). Reads the PLC; builds its own search trees; touches nothing else.
 #include "collarmesh/collar_region.hpp"
 
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -45,12 +50,16 @@ SmallAngles small_angles(const Plc& plc,
         const Point3 aw = sub(plc.points[w], plc.points[sg.a]);
         sides[it->second].push_back({f, unit(sub(aw, mul(dot(aw, dir), dir)))});
       }
+  out.folds.assign(plc.segments.size(), {});
   for (std::uint32_t s = 0; s < sides.size(); ++s)
     for (std::size_t i = 0; i < sides[s].size(); ++i)
       for (std::size_t j = i + 1; j < sides[s].size(); ++j)
         if (sides[s][i].first != sides[s][j].first &&
-            dot(sides[s][i].second, sides[s][j].second) > cos_below)
+            dot(sides[s][i].second, sides[s][j].second) > cos_below) {
           out.segment[s] = 1;
+          const Point3 &a = sides[s][i].second, &b = sides[s][j].second;
+          out.folds[s].push_back({a, b, norm(cross(a, b))});
+        }
 
   // Angles between segments at their shared points.
   std::vector<std::vector<std::uint32_t>> at(plc.points.size());
@@ -84,7 +93,27 @@ struct CollarRegion::Impl {
     Point3 center;
     double radius = 0;
     int level = 0;
+    std::int32_t wedge = -1; // a fold's ball holds only the points of its wedge
   };
+  // A fold's dihedral wedge: the points whose direction from the segment's line (origin, unit
+  // axis) lies between the half-plane directions a and b, to an angle of kWedgeSlack (the
+  // refinement asks at points computed on the facets, the wedge's sides).
+  struct Wedge {
+    Point3 origin, axis, a, b;
+  };
+  static constexpr double kWedgeSlack = 1e-7;
+  std::vector<Wedge> wedges;
+  std::vector<std::vector<std::uint32_t>> segment_wedges; // per segment: its folds' wedges
+  bool in_wedge(const Point3& x, const Wedge& w) const {
+    const Point3 v = sub(x, w.origin);
+    const Point3 r = sub(v, mul(dot(v, w.axis), w.axis));
+    const double len = norm(r);
+    if (!(len > 0)) return true; // on the segment's line
+    const double turn = dot(cross(w.a, w.b), w.axis) >= 0 ? 1 : -1;
+    const double slack = -kWedgeSlack * len;
+    return dot(r, geom::add(w.a, w.b)) > 0 && turn * dot(cross(w.a, r), w.axis) >= slack &&
+           turn * dot(cross(r, w.b), w.axis) >= slack;
+  }
   struct Cell {
     int level;
     std::int64_t i, j, k;
@@ -119,8 +148,10 @@ struct CollarRegion::Impl {
   std::vector<std::array<double, 2>> end_length; // at ends[s][0], ends[s][1]; 0: none
   std::vector<std::vector<std::uint32_t>> at_point;
   std::vector<Point3> points;
-  std::vector<std::vector<std::int64_t>> segment_balls; // per subsegment of a sharp one; -1: none
-  std::vector<std::int64_t> point_ball;                 // -1: none
+  // Per sharp segment, per subsegment, its ball and then one per fold (stride 1 + folds); -1:
+  // none.
+  std::vector<std::vector<std::int64_t>> segment_balls;
+  std::vector<std::int64_t> point_ball; // -1: none
 
   static Cell cell_of(int level, const Point3& x, double side) {
     return {level, std::int64_t(std::floor(x.x / side)), std::int64_t(std::floor(x.y / side)),
@@ -128,9 +159,9 @@ struct CollarRegion::Impl {
   }
   static double side_of(int level) { return std::ldexp(1.0, level + 2); }
 
-  std::int64_t add(const Point3& center, double radius) {
+  std::int64_t add(const Point3& center, double radius, std::int32_t wedge = -1) {
     if (!(radius > 0)) return -1;
-    Ball b{center, radius, int(std::floor(std::log2(radius)))};
+    Ball b{center, radius, int(std::floor(std::log2(radius))), wedge};
     const auto id = std::uint32_t(balls.size());
     grid[cell_of(b.level, center, side_of(b.level))].push_back(id);
     Level& l = levels[b.level];
@@ -170,11 +201,24 @@ struct CollarRegion::Impl {
     end_length[s] = {dist(x[0], x[1]), dist(x[x.size() - 2], x.back())};
     if (sharp_segment[s])
       for (std::size_t i = 0; i + 1 < x.size(); ++i)
-        segment_balls[s].push_back(subsegment_ball(x, i));
+        add_subsegment_balls(s, x, i, segment_balls[s].end());
   }
-  std::int64_t subsegment_ball(const std::vector<Point3>& x, std::size_t i) {
-    return add(mid(x[i], x[i + 1]), kScale * dist(x[i], x[i + 1]));
+  std::size_t stride(std::uint32_t s) const { return 1 + segment_wedges[s].size(); }
+  // The balls of subsegment i of segment s, inserted in its list at `at`: the ball 0.75 |pq|
+  // about its midpoint, and in each fold's wedge the ball out to where the wedge is 0.75 |pq|
+  // thick, 0.75 |pq| / sin(angle) (the same ball at a right angle).
+  void add_subsegment_balls(std::uint32_t s, const std::vector<Point3>& x, std::size_t i,
+                            std::vector<std::int64_t>::iterator at) {
+    const Point3 m = mid(x[i], x[i + 1]);
+    const double r = kScale * dist(x[i], x[i + 1]);
+    std::vector<std::int64_t> ids{add(m, r)};
+    for (std::uint32_t w : segment_wedges[s]) {
+      const double sine = fold_sine[w];
+      ids.push_back(sine < 1 ? add(m, r / sine, std::int32_t(w)) : -1);
+    }
+    segment_balls[s].insert(at, ids.begin(), ids.end());
   }
+  std::vector<double> fold_sine; // per wedge
 };
 
 CollarRegion::CollarRegion() : impl_(std::make_unique<Impl>()) {}
@@ -200,8 +244,11 @@ bool CollarRegion::contains(const Point3& x) const {
         for (std::int64_t k = lo.k; k <= hi.k; ++k) {
           const auto it = I.grid.find({level, i, j, k});
           if (it == I.grid.end()) continue;
-          for (std::uint32_t id : it->second)
-            if (dist(x, I.balls[id].center) <= I.balls[id].radius) return true;
+          for (std::uint32_t id : it->second) {
+            const Impl::Ball& b = I.balls[id];
+            if (dist(x, b.center) > b.radius) continue;
+            if (b.wedge < 0 || I.in_wedge(x, I.wedges[std::size_t(b.wedge)])) return true;
+          }
         }
   }
   return false;
@@ -224,6 +271,16 @@ CollarRegion CollarRegion::of(const Plc& plc, const SmallAngles& sharp,
   I.end_length.assign(plc.segments.size(), {0, 0});
   I.at_point.assign(plc.points.size(), {});
   I.segment_balls.assign(plc.segments.size(), {});
+  I.segment_wedges.assign(plc.segments.size(), {});
+  for (std::uint32_t s = 0; s < plc.segments.size() && s < sharp.folds.size(); ++s) {
+    const Point3& a = plc.points[plc.segments[s].a];
+    const Point3 axis = unit(sub(plc.points[plc.segments[s].b], a));
+    for (const auto& f : sharp.folds[s]) {
+      I.segment_wedges[s].push_back(std::uint32_t(I.wedges.size()));
+      I.wedges.push_back({a, axis, f.side_a, f.side_b});
+      I.fold_sine.push_back(std::max(f.sin_angle, 1e-12));
+    }
+  }
   I.point_ball.assign(plc.points.size(), -1);
   for (std::uint32_t s = 0; s < plc.segments.size(); ++s) {
     I.ends[s] = {plc.segments[s].a, plc.segments[s].b};
@@ -241,9 +298,14 @@ void CollarRegion::split_subsegment(std::uint32_t s, std::size_t i,
   Impl& I = *impl_;
   if (I.sharp_segment[s]) {
     auto& ids = I.segment_balls[s];
-    if (ids[i] >= 0) I.remove(std::uint32_t(ids[i]));
-    ids[i] = I.subsegment_ball(points, i);
-    ids.insert(ids.begin() + long(i) + 1, I.subsegment_ball(points, i + 1));
+    const std::size_t k = I.stride(s);
+    const auto first = ids.begin() + long(i * k);
+    for (auto it = first; it != first + long(k); ++it)
+      if (*it >= 0) I.remove(std::uint32_t(*it));
+    const auto at = ids.erase(first, first + long(k));
+    const long pos = at - ids.begin();
+    I.add_subsegment_balls(s, points, i, at);
+    I.add_subsegment_balls(s, points, i + 1, ids.begin() + pos + long(k));
   }
   // An end subsegment split: the end point's ball shrinks with it.
   if (i == 0) {
@@ -261,6 +323,64 @@ void CollarRegion::update_segment(std::uint32_t s, const std::vector<Point3>& po
   I.set_segment(s, points);
   I.set_point_ball(I.ends[s][0]);
   I.set_point_ball(I.ends[s][1]);
+}
+
+// ---- tetrahedra ------------------------------------------------------------------------------
+
+struct CollarTetrahedra::Impl {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using Triangles = std::vector<K::Triangle_3>;
+  using Primitive = CGAL::AABB_triangle_primitive<K, Triangles::const_iterator>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+
+  const CollarRegion& region;
+  Triangles triangles;
+  std::unique_ptr<Tree> tree; // at the first query beyond the region
+
+  static K::Point_3 kp(const Point3& p) { return {p.x, p.y, p.z}; }
+  const Tree& built() {
+    if (!tree) {
+      tree = std::make_unique<Tree>(triangles.begin(), triangles.end());
+    }
+    return *tree;
+  }
+};
+
+CollarTetrahedra::CollarTetrahedra(
+    const CollarRegion& region, const Plc& plc,
+    const std::vector<std::vector<std::array<PointId, 3>>>& facet_triangles)
+    : impl_(new Impl{region, {}, {}}) {
+  for (const auto& tris : facet_triangles)
+    for (const auto& t : tris) {
+      const Impl::K::Triangle_3 k(Impl::kp(plc.points[t[0]]), Impl::kp(plc.points[t[1]]),
+                                  Impl::kp(plc.points[t[2]]));
+      if (!k.is_degenerate()) impl_->triangles.push_back(k);
+    }
+}
+CollarTetrahedra::~CollarTetrahedra() = default;
+CollarTetrahedra::CollarTetrahedra(CollarTetrahedra&&) noexcept = default;
+
+bool CollarTetrahedra::contains(const Point3& g, const Point3& x) const {
+  if (impl_->region.contains(x)) return true;
+  if (impl_->triangles.empty() || !(dist(g, x) > 0) || !std::isfinite(dist(g, x))) return false;
+  using K = Impl::K;
+  const auto hit = impl_->built().first_intersection(K::Ray_3(Impl::kp(g), Impl::kp(x)));
+  if (!hit) return false;
+  Point3 at{};
+  if (const auto* p = boost::get<K::Point_3>(&hit->first)) {
+    at = {p->x(), p->y(), p->z()};
+  } else if (const auto* e = boost::get<K::Segment_3>(&hit->first)) {
+    // The ray runs in the facet's plane: it meets the facet first at the end nearer g.
+    const K::Point_3& q = CGAL::has_smaller_distance_to_point(Impl::kp(g), e->source(), e->target())
+                              ? e->source()
+                              : e->target();
+    at = {q.x(), q.y(), q.z()};
+  } else {
+    return false;
+  }
+  // Beyond x the ray leaves the tetrahedron's concern: x is on this side of every facet.
+  if (dist(g, at) > dist(g, x)) return false;
+  return impl_->region.contains(at);
 }
 
 } // namespace collarmesh

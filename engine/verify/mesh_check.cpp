@@ -383,7 +383,7 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
 // ---- (c) quality ----------------------------------------------------------------------------
 
 void report_quality(const TetMesh& mesh, double mu, double sliver_deg, const CollarRegion& region,
-                    const Progress& progress, QualityReport& q) {
+                    const CollarTetrahedra& in_collar, const Progress& progress, QualityReport& q) {
   const auto& P = mesh.points;
   q.mu = mu;
   q.sliver_deg = sliver_deg;
@@ -403,7 +403,8 @@ void report_quality(const TetMesh& mesh, double mu, double sliver_deg, const Col
     if (ratio > mu) {
       ++q.above_mu;
       const Point3 x = robust_circumcentre(p[0], p[1], p[2], p[3]);
-      if (region.contains(x)) {
+      const Point3 g = mul(0.25, add(add(p[0], p[1]), add(p[2], p[3])));
+      if (in_collar.contains(g, x)) {
         ++q.above_mu_in_collar;
       } else if (q.first_outside_collar.empty()) {
         q.first_outside_collar =
@@ -592,7 +593,9 @@ MeshVerdict check_mesh(const Plc& plc,
   }
   v.quality.sharp = small_angles(plc, facet_triangles);
   const CollarRegion region = CollarRegion::of(plc, v.quality.sharp, seg_points);
-  report_quality(mesh, options.mu, options.sliver_deg, region, options.progress, v.quality);
+  const CollarTetrahedra in_collar(region, plc, facet_triangles);
+  report_quality(mesh, options.mu, options.sliver_deg, region, in_collar, options.progress,
+                 v.quality);
   report_grading(plc, facet_triangles, mesh, tree, options.lfs_brute_force_limit, options.progress,
                  v.grading);
   v.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

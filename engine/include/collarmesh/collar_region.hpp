@@ -17,7 +17,20 @@
 //   holds the subsegment's caps and most of their lenses), and of the balls centred at each sharp
 //   input point p, radius 1.5 d(p), d(p) the length of the shortest subsegment at p. The factor
 //   is measured (collar_region.cpp says how).
-// A tetrahedron lies in the collar region when its circumcentre does.
+// - And, where two facets through a sharp segment make a dihedral angle theta below 90 degrees
+//   (a fold), the part of the dihedral wedge between them that lies within 0.75 |p q| / sin theta
+//   of a subsegment's midpoint: out to where the wedge is 0.75 |p q| thick, as thin as the
+//   subsegment's own ball. A tetrahedron across such a wedge has corners on both facets and a
+//   radius-edge ratio of about its size over the wedge's thickness there; making it good would
+//   take vertices at the wedge's thickness all over both facets, a size the local feature size
+//   (of features that do not meet) does not ask for (bm2_ec_lever-A.stp: a cylinder tangent to a
+//   plane, tessellated 0.78 degrees apart). At right angles this is the ball above.
+// A tetrahedron lies in the collar region when its circumcentre does, or when the segment from
+// its centroid to its circumcentre crosses an input facet and the point where it first crosses
+// one does (CollarTetrahedra). A circumcentre beyond a facet is dealt with at that point: the
+// refinement splits the subfacet there (Shewchuk's rule), or leaves the tetrahedron when the
+// point is in the region. A flat tetrahedron across a fold (two facets a small angle apart
+// along a segment) lies by the segment with its circumcentre far out beyond a facet.
 #pragma once
 
 #include "collarmesh/plc.hpp"
@@ -29,10 +42,18 @@
 
 namespace collarmesh {
 
+/// Two facets through a segment at a dihedral angle below the bound: the unit directions of
+/// their half-planes, perpendicular to the segment, and the sine of the angle between them.
+struct Fold {
+  Point3 side_a, side_b;
+  double sin_angle = 1;
+};
+
 struct SmallAngles {
   double below_deg = 90;
-  std::vector<char> segment; ///< per input segment: sharp
-  std::vector<char> point;   ///< per input point: sharp
+  std::vector<char> segment;            ///< per input segment: sharp
+  std::vector<std::vector<Fold>> folds; ///< per input segment: its dihedral angles below the bound
+  std::vector<char> point;              ///< per input point: sharp
   std::size_t sharp_segments = 0, sharp_points = 0;
 };
 
@@ -70,6 +91,24 @@ public:
   /// Whether x lies in one of the balls (closed).
   bool contains(const Point3& x) const;
   std::size_t balls() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Whether tetrahedra lie in the collar region (the file's comment says when): the region and
+/// the input's facets, searched along the segment from a tetrahedron's centroid to its
+/// circumcentre (a CGAL AABB tree of the facet triangles, built at the first query that needs
+/// it). `facet_triangles[f]` triangulates facet f on PLC points, as for small_angles.
+class CollarTetrahedra {
+public:
+  CollarTetrahedra(const CollarRegion& region, const Plc& plc,
+                   const std::vector<std::vector<std::array<PointId, 3>>>& facet_triangles);
+  ~CollarTetrahedra();
+  CollarTetrahedra(CollarTetrahedra&&) noexcept;
+
+  bool contains(const Point3& centroid, const Point3& circumcentre) const;
 
 private:
   struct Impl;

@@ -92,7 +92,7 @@ struct QualityReport {
   std::size_t slivers = 0, slivers_in_collar = 0;
   std::string worst; ///< the tetrahedron of largest radius-edge ratio
   bool collar_known = false;
-  std::size_t above_mu_in_collar = 0; ///< of above_mu, those whose circumcentre is in the region
+  std::size_t above_mu_in_collar = 0; ///< of above_mu, those in the region (CollarTetrahedra)
   std::string first_outside_collar;   ///< the first tetrahedron above mu outside it
   SmallAngles sharp;                  ///< the sharp segments and points the region is built on
 };
