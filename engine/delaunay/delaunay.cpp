@@ -209,10 +209,17 @@ struct Delaunay::Impl {
   }
 
   // The cell holding q, located from `hint`; a null handle when q is a vertex.
-  CellHandle locate_off_vertices(const K::Point_3& q, VertexId hint) const {
+  CellHandle start(const Near& near) const {
+    if (near.cell != nullptr && near.ref.cell != nullptr) {
+      const CellHandle c = find_cell(*near.cell, near.ref);
+      if (c != CellHandle()) return c;
+    }
+    return start(near.vertex);
+  }
+  CellHandle locate_off_vertices(const K::Point_3& q, const Near& near) const {
     Dt::Locate_type lt;
     int li = 0, lj = 0;
-    const CellHandle c = dt.locate(q, lt, li, lj, start(hint));
+    const CellHandle c = dt.locate(q, lt, li, lj, start(near));
     return lt == Dt::VERTEX ? CellHandle() : c;
   }
 
@@ -475,7 +482,7 @@ ConflictZone Delaunay::conflict_zone(const Point3& p, VertexId hint) const {
   if (I.handles.empty()) return zone;
   const std::uint64_t before = I.predicates;
   const K::Point_3 q = to_cgal(p);
-  const CellHandle c = I.locate_off_vertices(q, hint);
+  const CellHandle c = I.locate_off_vertices(q, Near{hint});
   if (c == CellHandle()) {
     I.visits += I.predicates - before;
     return zone;
@@ -519,9 +526,14 @@ std::size_t Delaunay::conflict_cells(const Point3& p, VertexId hint) const {
 
 std::vector<CellVertices> Delaunay::conflict_cell_list(const Point3& p, VertexId hint,
                                                        std::size_t* infinite) const {
+  return conflict_cell_list(p, Near{hint}, infinite);
+}
+
+std::vector<CellVertices> Delaunay::conflict_cell_list(const Point3& p, const Near& near,
+                                                       std::size_t* infinite) const {
   std::vector<CellVertices> out;
   std::size_t n_infinite = 0;
-  for_each_conflict_cell(p, hint, [&](const CellVertices& c, bool is_infinite) {
+  for_each_conflict_cell(p, near, [&](const CellVertices& c, bool is_infinite) {
     if (is_infinite)
       ++n_infinite;
     else
@@ -535,12 +547,18 @@ std::vector<CellVertices> Delaunay::conflict_cell_list(const Point3& p, VertexId
 bool Delaunay::for_each_conflict_cell(
     const Point3& p, VertexId hint,
     const std::function<bool(const CellVertices&, bool infinite)>& visit) const {
+  return for_each_conflict_cell(p, Near{hint}, visit);
+}
+
+bool Delaunay::for_each_conflict_cell(
+    const Point3& p, const Near& near,
+    const std::function<bool(const CellVertices&, bool infinite)>& visit) const {
   check_point(p);
   Impl& I = *impl_;
   if (I.dt.dimension() < 3) return false;
   const std::uint64_t before = I.predicates;
   const K::Point_3 q = to_cgal(p);
-  const CellHandle start = I.locate_off_vertices(q, hint);
+  const CellHandle start = I.locate_off_vertices(q, near);
   if (start == CellHandle()) {
     I.visits += I.predicates - before;
     return false;
@@ -585,6 +603,13 @@ bool Delaunay::for_each_conflict_cell(
 
 std::vector<CellVertices> Delaunay::cells_along(const Point3& a, const Point3& b, VertexId hint,
                                                 std::size_t max_cells, bool* left_hull) const {
+  return cells_along(a, b, Near{hint}, max_cells, left_hull, nullptr);
+}
+
+std::vector<CellVertices> Delaunay::cells_along(const Point3& a, const Point3& b, const Near& near,
+                                                std::size_t max_cells, bool* left_hull,
+                                                CellRef* last) const {
+  if (last != nullptr) *last = CellRef{};
   check_point(a);
   check_point(b);
   Impl& I = *impl_;
@@ -592,7 +617,7 @@ std::vector<CellVertices> Delaunay::cells_along(const Point3& a, const Point3& b
   if (left_hull != nullptr) *left_hull = false;
   if (I.dt.dimension() < 3 || a == b) return out;
   const std::uint64_t before = I.predicates;
-  auto it = I.dt.segment_traverser_cells_begin(to_cgal(a), to_cgal(b), I.start(hint));
+  auto it = I.dt.segment_traverser_cells_begin(to_cgal(a), to_cgal(b), I.start(near));
   const auto end = I.dt.segment_traverser_cells_end();
   for (; it != end && out.size() < max_cells; ++it) {
     const CellHandle c = it;
@@ -601,6 +626,7 @@ std::vector<CellVertices> Delaunay::cells_along(const Point3& a, const Point3& b
       break;
     }
     out.push_back(I.vertices_of(c));
+    if (last != nullptr) *last = CellRef{&*c};
   }
   I.visits += I.predicates - before;
   return out;

@@ -671,7 +671,7 @@ private:
         if (++tried[key] > kSliverAttempts) continue;
         const auto tag = dt_.cell_tag(cv, ref);
         if (!tag || !sliver(cv, *tag)) continue; // gone with an earlier insertion
-        if (!improve_sliver(cv)) continue;
+        if (!improve_sliver(cv, ref)) continue;
         ++inserted;
         conform();
         drain();
@@ -700,13 +700,13 @@ private:
   // is the sphere centre's foot on that face's plane), so inserting it removes cv; and stable
   // where cv's own circumcentre is not (four corners near one circle leave the sphere's centre
   // anywhere along the circle's axis).
-  bool improve_sliver(const CellVertices& cv) {
+  bool improve_sliver(const CellVertices& cv, delaunay::CellRef ref) {
     const Face best = largest_face(cv);
     const Point3 x =
         collarmesh::circumcentre(dt_.point(best[0]), dt_.point(best[1]), dt_.point(best[2]));
     if (!is_finite(x)) return false;
     const std::size_t before = dt_.size();
-    improve_by(cv, x, true);
+    improve_by(cv, x, true, ref);
     return dt_.size() != before;
   }
 
@@ -754,19 +754,19 @@ private:
       const CellVertices& cv = q.cell;
       const auto tag = dt_.cell_tag(cv, q.ref);
       if (!tag || *tag == 0 || !poor(cv, *tag)) continue;
-      improve(cv);
+      improve(cv, q.ref);
       conform();
     }
   }
 
   // Tries to remove the poor tetrahedron cv by its circumcentre.
-  void improve(const CellVertices& cv) {
+  void improve(const CellVertices& cv, delaunay::CellRef ref) {
     const Point3 x = circumcentre(cv);
     if (!is_finite(x)) {
       ++st_.left_unsplittable;
       return;
     }
-    improve_by(cv, x, false);
+    improve_by(cv, x, false, ref);
   }
 
   // Inserts x to remove cv, by the rules of phase 2: unless x lies beyond a subfacet or would
@@ -774,7 +774,9 @@ private:
   // queued again). The adaptive rule: when x lies in the collar region, cv is left instead of
   // splitting anything; an x there that nothing rejects is inserted like any other. For a
   // sliver, the rounds of remove_slivers try it again instead of the queue.
-  void improve_by(const CellVertices& cv, const Point3& x, bool for_sliver) {
+  // `ref` refers to cv (as the queue or the cell list had it): the walks start there.
+  void improve_by(const CellVertices& cv, const Point3& x, bool for_sliver,
+                  delaunay::CellRef ref = {}) {
     const bool in_region = region_.contains(x);
     auto leave = [&]() {
       if (!for_sliver) left_.push_back(cv);
@@ -790,7 +792,7 @@ private:
       if (put(x, {VertexKind::free, -1, 0}, cv[0]) != delaunay::none)
         ++(for_sliver ? st_.sliver_points : st_.circumcentres);
     };
-    const Beyond past = beyond(cv, x);
+    const Beyond past = beyond(cv, x, ref);
     if (past.facet >= 0) {
       // x beyond a facet is dealt with where the walk meets it, so the adaptive rule asks the
       // region there too. A flat tetrahedron across a fold (two facets a small angle apart) has
@@ -821,7 +823,7 @@ private:
     }
     if (in_region) {
       // The adaptive rule needs only whether x would be rejected (see first_rejection).
-      switch (first_rejection(x, cv[0])) {
+      switch (first_rejection(x, past.near(cv[0]))) {
       case Rejection::rejected:
         return leave();
       case Rejection::unsplittable:
@@ -834,7 +836,7 @@ private:
       return;
     }
     std::size_t infinite = 0;
-    const auto cells = dt_.conflict_cell_list(x, cv[0], &infinite);
+    const auto cells = dt_.conflict_cell_list(x, past.near(cv[0]), &infinite);
     if (cells.empty()) {
       count_unsplittable();
       return;
@@ -938,14 +940,20 @@ private:
   // it): the subfacet x lies beyond is the one there. The face crossed may be another face on
   // the facet, over flat tetrahedra (four corners on it, flat but for rounding) that hold facet
   // vertices inside it (pinion_small.off: splits at the centroid of such a face never removed it
-  // and went on at that point).
+  // and went on at that point). The walk's last cell is where a search around x starts
+  // (near()): from a corner of cv it would walk there again, around that corner first.
   struct Beyond {
     std::int32_t facet = -1;
     Face face{};
     Point3 at{};
     bool hull = false;
+    CellVertices last{};
+    delaunay::CellRef last_ref{};
+    delaunay::Near near(VertexId otherwise) const {
+      return {otherwise, last_ref.cell != nullptr ? &last : nullptr, last_ref};
+    }
   };
-  Beyond beyond(const CellVertices& cv, const Point3& x) const {
+  Beyond beyond(const CellVertices& cv, const Point3& x, delaunay::CellRef ref) const {
     Beyond out;
     const Point3 g = mul(0.25, add(add(dt_.point(cv[0]), dt_.point(cv[1])),
                                    add(dt_.point(cv[2]), dt_.point(cv[3]))));
@@ -958,7 +966,9 @@ private:
       return out;
     };
     bool left_hull = false;
-    const auto path = dt_.cells_along(g, x, cv[0], 100000, &left_hull);
+    const auto path =
+        dt_.cells_along(g, x, delaunay::Near{cv[0], &cv, ref}, 100000, &left_hull, &out.last_ref);
+    if (!path.empty()) out.last = path.back();
     for (std::size_t k = 0; k + 1 < path.size(); ++k) {
       Face shared{};
       int n = 0;
@@ -998,7 +1008,7 @@ private:
   // slivers) zones run to hundreds of cells, arcs and cap points lying on common spheres
   // (measured on spike-10-10.smesh: 380 on average against 32 outside the region).
   enum class Rejection { none, rejected, unsplittable };
-  Rejection first_rejection(const Point3& x, VertexId start) {
+  Rejection first_rejection(const Point3& x, const delaunay::Near& start) {
     bool rejected = false, infinite = false, any = false;
     ++epoch_;
     facet_faces_.clear();

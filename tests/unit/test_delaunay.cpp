@@ -323,6 +323,47 @@ TEST(Delaunay, ConflictCellVisitsAreTheConflictZoneAndStopWhenAsked) {
   EXPECT_EQ(n, cube.conflict_zone({0.25, 0.5, 0.5}).finite_cells);
 }
 
+// A walk started at a cell the caller holds finds what a walk from a vertex finds; the segment
+// walk's last cell, by its reference, is where the next search around the segment's end starts.
+TEST(Delaunay, WalksFromAHeldCellAnswerAsFromAVertex) {
+  const auto p = random_points(400, 31);
+  Delaunay dt;
+  dt.insert_many(p, input_infos(p.size()));
+  std::vector<std::pair<CellVertices, Delaunay::CellRef>> cells;
+  dt.for_each_cell([&](const CellVertices& c, std::uint32_t&, Delaunay::CellRef ref) {
+    if (cells.size() < 40) cells.push_back({c, ref});
+  });
+  const auto targets = random_points(cells.size(), 32, -0.2, 1.2);
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const auto& [c, ref] = cells[i];
+    Point3 g{0, 0, 0};
+    for (VertexId v : c)
+      g = {g.x + dt.point(v).x / 4, g.y + dt.point(v).y / 4, g.z + dt.point(v).z / 4};
+    bool hull_v = false, hull_c = false;
+    Delaunay::CellRef last;
+    const auto from_vertex = dt.cells_along(g, targets[i], c[0], 100000, &hull_v);
+    const auto from_cell =
+        dt.cells_along(g, targets[i], Near{none, &c, ref}, 100000, &hull_c, &last);
+    EXPECT_EQ(from_cell, from_vertex);
+    EXPECT_EQ(hull_c, hull_v);
+    ASSERT_FALSE(from_cell.empty());
+    EXPECT_TRUE(dt.cell_tag(from_cell.back(), last).has_value());
+    // Around the target, from that last cell.
+    auto sorted_list = [](std::vector<CellVertices> v) {
+      for (auto& x : v)
+        std::sort(x.begin(), x.end());
+      std::sort(v.begin(), v.end());
+      return v;
+    };
+    std::size_t inf_v = 0, inf_c = 0;
+    const auto zone_v = sorted_list(dt.conflict_cell_list(targets[i], none, &inf_v));
+    const auto zone_c =
+        sorted_list(dt.conflict_cell_list(targets[i], Near{c[0], &from_cell.back(), last}, &inf_c));
+    EXPECT_EQ(zone_c, zone_v);
+    EXPECT_EQ(inf_c, inf_v);
+  }
+}
+
 TEST(Delaunay, CellReferencesFindTheirCellUntilItIsDestroyed) {
   const auto p = random_points(200, 25);
   Delaunay dt;

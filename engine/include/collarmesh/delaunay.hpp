@@ -101,6 +101,16 @@ struct CellRef {
   const void* cell = nullptr;
 };
 
+/// Where a walk (a point location) starts: a cell the caller holds (its corners and a reference,
+/// checked as cell_tag checks them), else `vertex`'s cell, else CGAL's default. A walk from a
+/// vertex's cell may first go around the vertex, at the cost of its degree (a collar point's
+/// reaches thousands), where a cell holding or near the point starts next to it.
+struct Near {
+  VertexId vertex = none;
+  const CellVertices* cell = nullptr;
+  CellRef ref{};
+};
+
 class Delaunay {
 public:
   Delaunay();
@@ -190,10 +200,16 @@ public:
   /// cell (b beyond the convex hull), and then sets *left_hull.
   std::vector<CellVertices> cells_along(const Point3& a, const Point3& b, VertexId hint,
                                         std::size_t max_cells, bool* left_hull = nullptr) const;
+  /// The same from `near`; *last (if given) refers to the last cell of the answer.
+  std::vector<CellVertices> cells_along(const Point3& a, const Point3& b, const Near& near,
+                                        std::size_t max_cells, bool* left_hull,
+                                        CellRef* last) const;
   /// The finite cells in conflict with `p` (dimension 3; empty if p is a vertex), and in
   /// `infinite` (if given) how many infinite cells are.
   std::vector<CellVertices> conflict_cell_list(const Point3& p, VertexId hint = none,
                                                std::size_t* infinite = nullptr) const;
+  std::vector<CellVertices> conflict_cell_list(const Point3& p, const Near& near,
+                                               std::size_t* infinite) const;
   /// Visits the cells in conflict with `p` (the cells of conflict_cell_list, infinite ones
   /// with `infinite` set and their infinite vertex as `none`), breadth first from the cell
   /// holding p, until `visit` answers false: a caller that only needs to know whether the zone
@@ -201,6 +217,9 @@ public:
   /// cell was visited (false too when p is a vertex or the dimension is below 3: nothing visited).
   bool for_each_conflict_cell(
       const Point3& p, VertexId hint,
+      const std::function<bool(const CellVertices&, bool infinite)>& visit) const;
+  bool for_each_conflict_cell(
+      const Point3& p, const Near& near,
       const std::function<bool(const CellVertices&, bool infinite)>& visit) const;
 
   // --- cells and their tags ------------------------------------------------------------------
