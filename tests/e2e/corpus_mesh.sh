@@ -8,7 +8,8 @@
 # - float surfaces whose faces the import merges, makes flat, or splits again: am.off (a notched
 #   cube of 7320 triangles, 9 facets), step.off, hole.off, star.off, and double-torus-example.off
 #   (quads flat only to their roundings: a merge without the split broke conformity there);
-# - pinion_small.off, CGAL's gear, at mu = 2 without the sliver phase.
+# - pinion_small.off, CGAL's gear, at mu = 2 without the sliver phase;
+# - bm2_ec_lever-A.stp, a part with a fold 0.78 degrees apart along a segment.
 # Each file must mesh (exit 0), and `collarmesh verify` on the mesh must hold (Delaunay, conforming)
 # and agree with the mesh's report. A file gets COLLARMESH_MESH_TIMEOUT seconds (default 600) for
 # each of the two.
@@ -69,4 +70,8 @@ run cgal/double-torus-example.off 0
 # The CGAL gear (notched gear faces and a bore): flat cells across a notch were kept as regions of
 # their own; about 2.5 minutes with verify, the sliver phase off to halve it.
 run cgal/pinion_small.off 0 --min-dihedral 0
+# A cylinder tangent to a plane from the same side, tessellated 0.78 degrees apart: the fold's
+# wedge is in the collar region; before it was, the quality phase refined the wedge to its
+# thickness and passed any vertex guard. About 2 minutes with verify.
+run step/bm2_ec_lever-A.stp 0
 exit $fail
