@@ -7,6 +7,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <iterator>
@@ -285,8 +286,18 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
     return member.facet_of_face(dt, v[0], v[1], v[2]);
   };
 
-  // Adjacency across faces on no facet; hull faces on no facet lead outside.
-  std::vector<std::vector<std::uint32_t>> across(cells.size());
+  // Adjacency across faces on no facet (at most four, kNone for the rest: a list per cell cost
+  // an allocation and 40 more bytes each, at tens of millions of cells); hull faces on no facet
+  // lead outside.
+  constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::array<std::uint32_t, 4>> across(cells.size(), {kNone, kNone, kNone, kNone});
+  auto link = [&](std::uint32_t a, std::uint32_t b) {
+    for (auto& n : across[a])
+      if (n == kNone) {
+        n = b;
+        return;
+      }
+  };
   std::vector<char> touches_hull(cells.size(), 0);
   struct FacetFace {
     std::array<std::uint32_t, 3> v;
@@ -316,12 +327,14 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
     } else if (c1 == c0) {
       touches_hull[c0] = 1;
     } else {
-      across[c0].push_back(c1);
-      across[c1].push_back(c0);
+      link(c0, c1);
+      link(c1, c0);
     }
     i = j;
   }
   rep.facet_faces = facet_faces.size();
+  faces.clear();
+  faces.shrink_to_fit();
 
   // Components.
   std::vector<std::int32_t> component(cells.size(), -1);
@@ -337,7 +350,7 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
       q.pop_front();
       if (touches_hull[c]) component_outside[id] = 1;
       for (std::uint32_t n : across[c])
-        if (component[n] < 0) component[n] = id, q.push_back(n);
+        if (n != kNone && component[n] < 0) component[n] = id, q.push_back(n);
     }
   }
   rep.components = component_outside.size();
