@@ -109,7 +109,8 @@ struct Delaunay::Impl {
   std::vector<VertexHandle> handles; // id -> CGAL vertex (level 0 of the hierarchy)
   std::vector<Point3> points;
   std::vector<VertexInfo> infos;
-  std::vector<VertexHandle> adjacent; // the buffer of neighbours()
+  std::vector<VertexHandle> adjacent;           // the buffer of neighbours()
+  std::vector<std::vector<CellHandle>> scratch; // for_each_conflict_cell's, one per search open
   // neighbours() of each vertex, kept between insertions: an insertion changes the edges of
   // the new vertex and of the vertices of its cavity only, which are all its neighbours, so it
   // refreshes these entries and nothing else. Local searches ask for the same stars many times.
@@ -567,14 +568,22 @@ bool Delaunay::for_each_conflict_cell(
   // neighbour is when p is strictly inside its circumsphere under CGAL's symbolic perturbation
   // (Conflict_tester_3), so the zone is the one insert() would empty. The cells' TDS marks
   // say which were tested, and are cleared before returning.
-  std::vector<CellHandle> tested{start};
+  // The list of cells tested is scratch kept between searches (a visitor may search again, so
+  // each search takes its own from the stack): grown anew each time, it was one of the
+  // allocations that took 17% of mpi.off's quality phase.
+  if (I.scratch.empty()) I.scratch.emplace_back();
+  std::vector<CellHandle> tested = std::move(I.scratch.back());
+  I.scratch.pop_back();
+  tested.assign(1, start);
   struct ClearMarks { // also when `visit` throws: marked cells would corrupt later searches
     std::vector<CellHandle>& cells;
+    std::vector<std::vector<CellHandle>>& scratch;
     ~ClearMarks() {
       for (const CellHandle& c : cells)
         c->tds_data().clear();
+      scratch.push_back(std::move(cells));
     }
-  } clear_marks{tested};
+  } clear_marks{tested, I.scratch};
   start->tds_data().mark_in_conflict();
   bool all = true;
   for (std::size_t head = 0; head < tested.size(); ++head) {

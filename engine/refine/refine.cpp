@@ -18,6 +18,7 @@
 #include <cmath>
 #include <deque>
 #include <map>
+#include <memory_resource>
 #include <optional>
 #include <queue>
 #include <set>
@@ -223,8 +224,10 @@ private:
   std::vector<std::uint32_t> seen_;
   std::uint32_t epoch_ = 0;
   // A set: zones in the collar region reach tens of thousands of cells (anchor.off), where a
-  // list's search took half of the time by perf.
-  std::unordered_set<Face, FaceHash> facet_faces_;
+  // list's search took half of the time by perf. Its nodes come from a pool that clear() gives
+  // them back to: allocated one by one, malloc and free were 17% of mpi.off's quality phase.
+  std::pmr::unsynchronized_pool_resource face_pool_;
+  std::pmr::unordered_set<Face, FaceHash> facet_faces_{&face_pool_};
 
   double seconds() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
