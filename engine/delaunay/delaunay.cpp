@@ -612,33 +612,40 @@ bool Delaunay::for_each_conflict_cell(
 
 std::vector<CellVertices> Delaunay::cells_along(const Point3& a, const Point3& b, VertexId hint,
                                                 std::size_t max_cells, bool* left_hull) const {
-  return cells_along(a, b, Near{hint}, max_cells, left_hull, nullptr);
+  std::vector<CellVertices> out;
+  for_each_cell_along(
+      a, b, Near{hint}, max_cells,
+      [&](const CellVertices& c) {
+        out.push_back(c);
+        return true;
+      },
+      left_hull);
+  return out;
 }
 
-std::vector<CellVertices> Delaunay::cells_along(const Point3& a, const Point3& b, const Near& near,
-                                                std::size_t max_cells, bool* left_hull,
-                                                CellRef* last) const {
+void Delaunay::for_each_cell_along(const Point3& a, const Point3& b, const Near& near,
+                                   std::size_t max_cells,
+                                   const std::function<bool(const CellVertices&)>& visit,
+                                   bool* left_hull, CellRef* last) const {
   if (last != nullptr) *last = CellRef{};
   check_point(a);
   check_point(b);
   Impl& I = *impl_;
-  std::vector<CellVertices> out;
   if (left_hull != nullptr) *left_hull = false;
-  if (I.dt.dimension() < 3 || a == b) return out;
+  if (I.dt.dimension() < 3 || a == b) return;
   const std::uint64_t before = I.predicates;
   auto it = I.dt.segment_traverser_cells_begin(to_cgal(a), to_cgal(b), I.start(near));
   const auto end = I.dt.segment_traverser_cells_end();
-  for (; it != end && out.size() < max_cells; ++it) {
+  for (std::size_t n = 0; it != end && n < max_cells; ++it, ++n) {
     const CellHandle c = it;
     if (I.dt.is_infinite(c)) {
       if (left_hull != nullptr) *left_hull = true;
       break;
     }
-    out.push_back(I.vertices_of(c));
     if (last != nullptr) *last = CellRef{&*c};
+    if (!visit(I.vertices_of(c))) break;
   }
   I.visits += I.predicates - before;
-  return out;
 }
 
 // --- cells and their tags --------------------------------------------------------------------

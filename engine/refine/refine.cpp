@@ -968,25 +968,37 @@ private:
       out.at = std::isfinite(t) && t >= 0 && t <= 1 ? add(g, mul(t, sub(x, g))) : centroid(face);
       return out;
     };
-    bool left_hull = false;
-    const auto path =
-        dt_.cells_along(g, x, delaunay::Near{cv[0], &cv, ref}, 100000, &left_hull, &out.last_ref);
-    if (!path.empty()) out.last = path.back();
-    for (std::size_t k = 0; k + 1 < path.size(); ++k) {
-      Face shared{};
-      int n = 0;
-      for (VertexId v : path[k])
-        if (std::find(path[k + 1].begin(), path[k + 1].end(), v) != path[k + 1].end() && n < 3)
-          shared[n++] = v;
-      if (n != 3) continue;
-      std::sort(shared.begin(), shared.end());
-      const std::int32_t facet = member_.facet_of_face(dt_, shared[0], shared[1], shared[2]);
-      if (facet < 0 || on_segments_without_area(shared)) continue;
-      return found(facet, shared);
-    }
+    // The walk stops at the first face on a facet between two of its cells.
+    bool left_hull = false, have_prev = false, hit = false;
+    CellVertices prev{};
+    dt_.for_each_cell_along(
+        g, x, delaunay::Near{cv[0], &cv, ref}, 100000,
+        [&](const CellVertices& c) {
+          out.last = c;
+          if (have_prev) {
+            Face shared{};
+            int n = 0;
+            for (VertexId v : prev)
+              if (std::find(c.begin(), c.end(), v) != c.end() && n < 3) shared[n++] = v;
+            if (n == 3) {
+              std::sort(shared.begin(), shared.end());
+              const std::int32_t facet =
+                  member_.facet_of_face(dt_, shared[0], shared[1], shared[2]);
+              if (facet >= 0 && !on_segments_without_area(shared)) {
+                found(facet, shared);
+                return !(hit = true);
+              }
+            }
+          }
+          prev = c;
+          have_prev = true;
+          return true;
+        },
+        &left_hull, &out.last_ref);
+    if (hit) return out;
     out.hull = left_hull;
-    if (!left_hull || path.empty()) return out;
-    const CellVertices& last = path.back();
+    if (!left_hull || !have_prev) return out;
+    const CellVertices& last = prev;
     const K::Point_3 kx(x.x, x.y, x.z);
     auto kp = [&](VertexId v) {
       const Point3& q = dt_.point(v);

@@ -323,8 +323,9 @@ TEST(Delaunay, ConflictCellVisitsAreTheConflictZoneAndStopWhenAsked) {
   EXPECT_EQ(n, cube.conflict_zone({0.25, 0.5, 0.5}).finite_cells);
 }
 
-// A walk started at a cell the caller holds finds what a walk from a vertex finds; the segment
-// walk's last cell, by its reference, is where the next search around the segment's end starts.
+// A walk started at a cell the caller holds finds what a walk from a vertex finds, and stops
+// when asked; the segment walk's last cell, by its reference, is where the next search around
+// the segment's end starts.
 TEST(Delaunay, WalksFromAHeldCellAnswerAsFromAVertex) {
   const auto p = random_points(400, 31);
   Delaunay dt;
@@ -342,9 +343,27 @@ TEST(Delaunay, WalksFromAHeldCellAnswerAsFromAVertex) {
     bool hull_v = false, hull_c = false;
     Delaunay::CellRef last;
     const auto from_vertex = dt.cells_along(g, targets[i], c[0], 100000, &hull_v);
-    const auto from_cell =
-        dt.cells_along(g, targets[i], Near{none, &c, ref}, 100000, &hull_c, &last);
+    std::vector<CellVertices> from_cell;
+    dt.for_each_cell_along(
+        g, targets[i], Near{none, &c, ref}, 100000,
+        [&](const CellVertices& cell) {
+          from_cell.push_back(cell);
+          return true;
+        },
+        &hull_c, &last);
     EXPECT_EQ(from_cell, from_vertex);
+    // Stopped after its first cell, the walk's last cell is that one.
+    Delaunay::CellRef first;
+    std::size_t visited = 0;
+    dt.for_each_cell_along(
+        g, targets[i], Near{none, &c, ref}, 100000,
+        [&](const CellVertices&) {
+          ++visited;
+          return false;
+        },
+        nullptr, &first);
+    EXPECT_EQ(visited, 1u);
+    EXPECT_TRUE(dt.cell_tag(from_cell.front(), first).has_value());
     EXPECT_EQ(hull_c, hull_v);
     ASSERT_FALSE(from_cell.empty());
     EXPECT_TRUE(dt.cell_tag(from_cell.back(), last).has_value());

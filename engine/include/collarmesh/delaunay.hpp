@@ -200,10 +200,14 @@ public:
   /// cell (b beyond the convex hull), and then sets *left_hull.
   std::vector<CellVertices> cells_along(const Point3& a, const Point3& b, VertexId hint,
                                         std::size_t max_cells, bool* left_hull = nullptr) const;
-  /// The same from `near`; *last (if given) refers to the last cell of the answer.
-  std::vector<CellVertices> cells_along(const Point3& a, const Point3& b, const Near& near,
-                                        std::size_t max_cells, bool* left_hull,
-                                        CellRef* last) const;
+  /// Visits the cells of cells_along(a, b, ...) in order, from `near`, until `visit` answers
+  /// false or max_cells were visited: a caller that looks for the first cell of some kind stops
+  /// there instead of paying for the whole walk. *last (if given) refers to the last cell
+  /// visited.
+  void for_each_cell_along(const Point3& a, const Point3& b, const Near& near,
+                           std::size_t max_cells,
+                           const std::function<bool(const CellVertices&)>& visit,
+                           bool* left_hull = nullptr, CellRef* last = nullptr) const;
   /// The finite cells in conflict with `p` (dimension 3; empty if p is a vertex), and in
   /// `infinite` (if given) how many infinite cells are.
   std::vector<CellVertices> conflict_cell_list(const Point3& p, VertexId hint = none,
