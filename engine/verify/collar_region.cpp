@@ -100,6 +100,7 @@ struct CollarRegion::Impl {
   // refinement asks at points computed on the facets, the wedge's sides).
   struct Wedge {
     Point3 origin, axis, a, b;
+    double sine; // of the angle between a and b
   };
   static constexpr double kWedgeSlack = 1e-7;
   std::vector<Wedge> wedges;
@@ -213,12 +214,11 @@ struct CollarRegion::Impl {
     const double r = kScale * dist(x[i], x[i + 1]);
     std::vector<std::int64_t> ids{add(m, r)};
     for (std::uint32_t w : segment_wedges[s]) {
-      const double sine = fold_sine[w];
+      const double sine = wedges[w].sine;
       ids.push_back(sine < 1 ? add(m, r / sine, std::int32_t(w)) : -1);
     }
     segment_balls[s].insert(at, ids.begin(), ids.end());
   }
-  std::vector<double> fold_sine; // per wedge
 };
 
 CollarRegion::CollarRegion() : impl_(std::make_unique<Impl>()) {}
@@ -277,8 +277,7 @@ CollarRegion CollarRegion::of(const Plc& plc, const SmallAngles& sharp,
     const Point3 axis = unit(sub(plc.points[plc.segments[s].b], a));
     for (const auto& f : sharp.folds[s]) {
       I.segment_wedges[s].push_back(std::uint32_t(I.wedges.size()));
-      I.wedges.push_back({a, axis, f.side_a, f.side_b});
-      I.fold_sine.push_back(std::max(f.sin_angle, 1e-12));
+      I.wedges.push_back({a, axis, f.side_a, f.side_b, std::max(f.sin_angle, 1e-12)});
     }
   }
   I.point_ball.assign(plc.points.size(), -1);
@@ -362,7 +361,8 @@ CollarTetrahedra::CollarTetrahedra(CollarTetrahedra&&) noexcept = default;
 
 bool CollarTetrahedra::contains(const Point3& g, const Point3& x) const {
   if (impl_->region.contains(x)) return true;
-  if (impl_->triangles.empty() || !(dist(g, x) > 0) || !std::isfinite(dist(g, x))) return false;
+  const double reach = dist(g, x);
+  if (impl_->triangles.empty() || !(reach > 0) || !std::isfinite(reach)) return false;
   using K = Impl::K;
   const auto hit = impl_->built().first_intersection(K::Ray_3(Impl::kp(g), Impl::kp(x)));
   if (!hit) return false;
@@ -379,7 +379,7 @@ bool CollarTetrahedra::contains(const Point3& g, const Point3& x) const {
     return false;
   }
   // Beyond x the ray leaves the tetrahedron's concern: x is on this side of every facet.
-  if (dist(g, at) > dist(g, x)) return false;
+  if (dist(g, at) > reach) return false;
   return impl_->region.contains(at);
 }
 
