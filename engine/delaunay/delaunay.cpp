@@ -664,6 +664,43 @@ std::vector<CellVertices> Delaunay::cells() const {
   return out;
 }
 
+std::vector<std::array<std::uint32_t, 4>> Delaunay::cell_neighbours() const {
+  Impl& I = *impl_;
+  std::vector<std::array<std::uint32_t, 4>> out;
+  if (I.dt.dimension() < 3) return out;
+  // Each cell's tag holds its index while the neighbours are read (CGAL's cells have no index
+  // of their own; a field for it would cost every cell 8 bytes), and gets its own back after,
+  // also when this throws.
+  std::vector<std::uint32_t> tags;
+  tags.reserve(I.dt.number_of_finite_cells());
+  struct Restore {
+    Dt& dt;
+    std::vector<std::uint32_t>& tags;
+    ~Restore() {
+      std::size_t i = 0;
+      for (const CellHandle c : dt.finite_cell_handles()) {
+        if (i == tags.size()) break;
+        c->info().tag = tags[i++];
+      }
+    }
+  } restore{I.dt, tags};
+  std::uint32_t index = 0;
+  for (const CellHandle c : I.dt.finite_cell_handles()) {
+    tags.push_back(c->info().tag);
+    c->info().tag = index++;
+  }
+  out.resize(index);
+  index = 0;
+  for (const CellHandle c : I.dt.finite_cell_handles()) {
+    auto& n = out[index++];
+    for (int k = 0; k < 4; ++k) {
+      const CellHandle d = c->neighbor(k);
+      n[k] = I.dt.is_infinite(d) ? none : d->info().tag;
+    }
+  }
+  return out;
+}
+
 void Delaunay::for_each_cell(
     const std::function<void(const CellVertices&, std::uint32_t& tag)>& f) {
   Impl& I = *impl_;

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <deque>
 #include <iterator>
 #include <limits>
@@ -26,11 +27,6 @@ using namespace geom;
 K::Point_3 kp(const Point3& p) {
   return {p.x, p.y, p.z};
 }
-
-struct FaceRef {
-  std::array<std::uint32_t, 3> v; // sorted vertex ids
-  std::uint32_t cell;
-};
 
 } // namespace
 
@@ -267,37 +263,11 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
 
   const FacetMembership member(plc, tri);
 
-  // Cells, and their faces paired up.
+  // Cells, and the triangulation's adjacency between them, which becomes the adjacency across
+  // faces on no facet (kNone for the rest); hull faces on no facet lead outside.
   const std::vector<delaunay::CellVertices> cells = dt.cells();
-  std::vector<FaceRef> faces;
-  faces.reserve(4 * cells.size());
-  for (std::uint32_t c = 0; c < cells.size(); ++c)
-    for (int k = 0; k < 4; ++k) {
-      std::array<std::uint32_t, 3> f{cells[c][(k + 1) % 4], cells[c][(k + 2) % 4],
-                                     cells[c][(k + 3) % 4]};
-      std::sort(f.begin(), f.end());
-      faces.push_back({f, c});
-    }
-  std::sort(faces.begin(), faces.end(), [](const FaceRef& a, const FaceRef& b) {
-    return a.v < b.v || (a.v == b.v && a.cell < b.cell);
-  });
-
-  auto facet_of_face = [&](const std::array<std::uint32_t, 3>& v) {
-    return member.facet_of_face(dt, v[0], v[1], v[2]);
-  };
-
-  // Adjacency across faces on no facet (at most four, kNone for the rest: a list per cell cost
-  // an allocation and 40 more bytes each, at tens of millions of cells); hull faces on no facet
-  // lead outside.
-  constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-  std::vector<std::array<std::uint32_t, 4>> across(cells.size(), {kNone, kNone, kNone, kNone});
-  auto link = [&](std::uint32_t a, std::uint32_t b) {
-    for (auto& n : across[a])
-      if (n == kNone) {
-        n = b;
-        return;
-      }
-  };
+  constexpr std::uint32_t kNone = delaunay::none;
+  std::vector<std::array<std::uint32_t, 4>> across = dt.cell_neighbours();
   std::vector<char> touches_hull(cells.size(), 0);
   struct FacetFace {
     std::array<std::uint32_t, 3> v;
@@ -314,27 +284,42 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
   for (std::uint32_t c = 0; c < cells.size(); ++c)
     flat[c] = member.flat_on_facet(dt, cells[c]);
   auto wall = [&](std::uint32_t c) { return flat[c] == FlatCell::wall; };
-  for (std::size_t i = 0; i < faces.size();) {
-    std::size_t j = i + 1;
-    while (j < faces.size() && faces[j].v == faces[i].v)
-      ++j;
-    const std::uint32_t c0 = faces[i].cell, c1 = j - i > 1 ? faces[i + 1].cell : c0;
-    const std::int32_t f = facet_of_face(faces[i].v);
-    if (f >= 0) {
-      facet_faces.push_back({faces[i].v, f, c0, c1});
-    } else if (wall(c0) || wall(c1)) {
-      // no passage through a flat tetrahedron
-    } else if (c1 == c0) {
-      touches_hull[c0] = 1;
-    } else {
-      link(c0, c1);
-      link(c1, c0);
+  // Each face once: from the cell of lower index, or from its only cell on the hull. The faces
+  // that are no passage are cut from `across` after the pass, which reads it (bit k of
+  // closed[c]: the face opposite corner k).
+  std::vector<std::uint8_t> closed(cells.size(), 0);
+  for (std::uint32_t c0 = 0; c0 < cells.size(); ++c0)
+    for (int k = 0; k < 4; ++k) {
+      const std::uint32_t n = across[c0][k];
+      if (n != kNone && n < c0) continue;
+      std::array<std::uint32_t, 3> v{cells[c0][(k + 1) % 4], cells[c0][(k + 2) % 4],
+                                     cells[c0][(k + 3) % 4]};
+      std::sort(v.begin(), v.end());
+      const std::uint32_t c1 = n == kNone ? c0 : n;
+      const std::int32_t f = member.facet_of_face(dt, v[0], v[1], v[2]);
+      bool passage = false;
+      if (f >= 0) {
+        facet_faces.push_back({v, f, c0, c1});
+      } else if (wall(c0) || wall(c1)) {
+        // no passage through a flat tetrahedron
+      } else if (c1 == c0) {
+        touches_hull[c0] = 1;
+      } else {
+        passage = true;
+      }
+      if (passage || n == kNone) continue;
+      closed[c0] |= std::uint8_t(1u << k);
+      for (int j = 0; j < 4; ++j)
+        if (across[n][j] == c0) closed[n] |= std::uint8_t(1u << j);
     }
-    i = j;
-  }
+  for (std::uint32_t c = 0; c < cells.size(); ++c)
+    for (int k = 0; k < 4; ++k)
+      if (closed[c] & (1u << k)) across[c][k] = kNone;
+  closed = {};
+  // In the order of their corners, as the output lists them.
+  std::sort(facet_faces.begin(), facet_faces.end(),
+            [](const FacetFace& a, const FacetFace& b) { return a.v < b.v; });
   rep.facet_faces = facet_faces.size();
-  faces.clear();
-  faces.shrink_to_fit();
 
   // Components.
   std::vector<std::int32_t> component(cells.size(), -1);

@@ -522,6 +522,37 @@ TEST(Delaunay, CellsArePositivelyOrientedAndCarryTags) {
   EXPECT_EQ(fresh, dt.incident_cells(r.id).size());
 }
 
+TEST(Delaunay, CellNeighboursAreTheCellsAcrossEachFaceAndLeaveTheTags) {
+  const auto p = random_points(400, 53);
+  Delaunay dt;
+  dt.insert_many(p, input_infos(p.size()));
+  std::uint32_t t = 0;
+  dt.for_each_cell([&](const CellVertices&, std::uint32_t& tag) { tag = 1000 + t++; });
+  const auto cells = dt.cells();
+  const auto n = dt.cell_neighbours();
+  ASSERT_EQ(n.size(), cells.size());
+  std::size_t hull = 0;
+  for (std::uint32_t c = 0; c < cells.size(); ++c)
+    for (int k = 0; k < 4; ++k) {
+      if (n[c][k] == delaunay::none) {
+        ++hull;
+        continue;
+      }
+      ASSERT_LT(n[c][k], cells.size());
+      const auto& d = cells[n[c][k]];
+      // The cell across shares the face opposite corner k, not the corner, and points back.
+      for (int j = 1; j < 4; ++j)
+        EXPECT_NE(std::find(d.begin(), d.end(), cells[c][(k + j) % 4]), d.end());
+      EXPECT_EQ(std::find(d.begin(), d.end(), cells[c][k]), d.end());
+      EXPECT_EQ(std::count(n[n[c][k]].begin(), n[n[c][k]].end(), c), 1);
+    }
+  // Random points in a cube: hull faces are few, but there are some.
+  EXPECT_GT(hull, 0u);
+  EXPECT_LT(hull, cells.size());
+  t = 0;
+  dt.for_each_cell([&](const CellVertices&, std::uint32_t& tag) { EXPECT_EQ(tag, 1000 + t++); });
+}
+
 TEST(Delaunay, WorkCountersGrowWithTheQueries) {
   const auto p = random_points(10000, 61);
   Delaunay dt;

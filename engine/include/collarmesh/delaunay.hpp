@@ -232,6 +232,11 @@ public:
   std::size_t number_of_cells() const;
   /// The finite cells, in CGAL's iteration order (no order a caller should rely on).
   std::vector<CellVertices> cells() const;
+  /// For each cell of cells(), in that order: for each k, the index in cells() of the cell
+  /// across its face opposite its vertex k, or `none` where that cell is infinite. The
+  /// triangulation's own adjacency: the flood fill needs no list of faces to pair (four per
+  /// cell, sorted, was the peak of its memory on large meshes).
+  std::vector<std::array<std::uint32_t, 4>> cell_neighbours() const;
   /// Calls `f` on each finite cell with its vertices and its tag, which `f` may change.
   void for_each_cell(const std::function<void(const CellVertices&, std::uint32_t& tag)>& f);
   /// for_each_cell, with each cell's reference.
