@@ -36,6 +36,7 @@ json stats_json(const RefineStats& s) {
           {"circumcentres", s.circumcentres},
           {"rejected", s.rejected},
           {"left_in_collar", s.left_in_collar},
+          {"left_large_zone", s.left_large_zone},
           {"left_unsplittable", s.left_unsplittable},
           {"left_beyond", s.left_beyond},
           {"beyond_splits", s.beyond_splits},

@@ -829,6 +829,9 @@ private:
       switch (first_rejection(x, past.near(cv[0]))) {
       case Rejection::rejected:
         return leave();
+      case Rejection::zone_too_large:
+        ++st_.left_large_zone;
+        return leave();
       case Rejection::unsplittable:
         count_unsplittable();
         return;
@@ -1022,9 +1025,16 @@ private:
   // zone is searched only until the first reason: where this is asked (the collar region, and
   // slivers) zones run to hundreds of cells, arcs and cap points lying on common spheres
   // (measured on spike-10-10.smesh: 380 on average against 32 outside the region).
-  enum class Rejection { none, rejected, unsplittable };
+  // It is searched no further than kZoneSearchCells cells: a zone with more and no reason among
+  // them is `zone_too_large`, and the adaptive rule leaves the tetrahedron as if rejected (the
+  // region may keep any poor tetrahedron; the search only buys quality where an insertion is
+  // harmless). On mpi.off every one of the first 20000 such searches of its quality phase found
+  // a reason, after 102 cells on average, and they took 1.4 ms each (debug counters).
+  static constexpr std::size_t kZoneSearchCells = 64;
+  enum class Rejection { none, rejected, unsplittable, zone_too_large };
   Rejection first_rejection(const Point3& x, const delaunay::Near& start) {
-    bool rejected = false, infinite = false, any = false;
+    bool rejected = false, infinite = false, any = false, too_large = false;
+    std::size_t searched = 0;
     ++epoch_;
     facet_faces_.clear();
     std::vector<std::pair<std::uint32_t, std::size_t>> at;
@@ -1034,6 +1044,7 @@ private:
         return true;
       }
       any = true;
+      if (++searched > kZoneSearchCells) return !(too_large = true);
       for (VertexId u : c) {
         if (u >= seen_.size()) seen_.resize(u + 1024, 0);
         if (seen_[u] == epoch_) continue;
@@ -1053,6 +1064,7 @@ private:
       return true;
     });
     if (rejected) return Rejection::rejected;
+    if (too_large) return Rejection::zone_too_large;
     if (!any || infinite) return Rejection::unsplittable;
     return Rejection::none;
   }

@@ -77,6 +77,9 @@ struct RefineStats {
   std::size_t circumcentres = 0; ///< tetrahedron circumcentres inserted
   std::size_t rejected = 0;      ///< tetrahedron circumcentres rejected (an element split instead)
   std::size_t left_in_collar = 0; ///< poor tetrahedra left by the adaptive rule, at the end
+  /// Times the adaptive rule left a poor tetrahedron whose circumcentre's conflict zone had more
+  /// cells than it searches for a reason to reject it (none among them)
+  std::size_t left_large_zone = 0;
   /// Times a poor tetrahedron was left because its circumcentre lies beyond a subfacet that
   /// neither the circumcentre nor a corner off that facet encroaches (splitting that subfacet
   /// would not remove it); outside the adaptive rule, so `verify` (c) reports those still there.
