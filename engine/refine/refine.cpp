@@ -830,7 +830,7 @@ private:
       case Rejection::rejected:
         return leave();
       case Rejection::zone_too_large:
-        ++st_.left_large_zone;
+        if (!for_sliver) ++st_.left_large_zone;
         return leave();
       case Rejection::unsplittable:
         count_unsplittable();
