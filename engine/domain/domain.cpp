@@ -110,6 +110,72 @@ FacetMembership::FacetMembership(const Plc& plc,
     convex_[f] = below_pi && corners.size() == boundary_[f].size() &&
                  std::abs(sum - (k - 2) * M_PI) < 1e-6 * k;
   }
+  grid_.resize(plc.facets.size());
+  for (std::uint32_t f = 0; f < plc.facets.size(); ++f)
+    if (tri[f].size() > kGridAbove) build_grid(f);
+}
+
+namespace {
+std::array<double, 2> dropped(int d, const Point3& p) {
+  return d == 0 ? std::array<double, 2>{p.y, p.z}
+                : (d == 1 ? std::array<double, 2>{p.z, p.x} : std::array<double, 2>{p.x, p.y});
+}
+} // namespace
+
+void FacetMembership::build_grid(std::uint32_t f) {
+  TriangleGrid& g = grid_[f];
+  const auto& tris = tri_[f];
+  const int d = drop_[f];
+  double lo[2] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
+  double hi[2] = {-lo[0], -lo[1]};
+  for (const auto& t : tris)
+    for (PointId p : t) {
+      const auto q = dropped(d, plc_.points[p]);
+      for (int i = 0; i < 2; ++i)
+        lo[i] = std::min(lo[i], q[i]), hi[i] = std::max(hi[i], q[i]);
+    }
+  g.origin = plc_.points[tris[0][0]];
+  g.normal = unit(plc_.facets[f].normal);
+  double stray = 0;
+  for (const auto& t : tris)
+    for (PointId p : t)
+      stray = std::max(stray, std::abs(dot(g.normal, sub(plc_.points[p], g.origin))));
+  const double diag = std::hypot(hi[0] - lo[0], hi[1] - lo[1]);
+  // The test projects x on each triangle's own plane, which strays from the facet's by rounding
+  // and the coplanar merge; its barycentric tolerance (1e-12) reaches a little past the edges.
+  g.slack = 4 * stray + 1e-6 * diag;
+  const int n = int(std::ceil(std::sqrt(double(tris.size()))));
+  g.size = std::max(hi[0] - lo[0], hi[1] - lo[1]) / n;
+  if (!(g.size > 0)) return; // degenerate: no grid, every triangle is tested
+  g.x0 = lo[0], g.y0 = lo[1];
+  g.nx = std::max(1, int(std::ceil((hi[0] - lo[0]) / g.size)));
+  g.ny = std::max(1, int(std::ceil((hi[1] - lo[1]) / g.size)));
+  auto range = [&](double a, double b, double o, int m) {
+    const int i = std::clamp(int(std::floor((a - o) / g.size)), 0, m - 1);
+    const int j = std::clamp(int(std::floor((b - o) / g.size)), 0, m - 1);
+    return std::pair<int, int>{i, j};
+  };
+  std::vector<std::vector<std::uint32_t>> buckets(std::size_t(g.nx) * std::size_t(g.ny));
+  for (std::uint32_t k = 0; k < tris.size(); ++k) {
+    double tl[2] = {lo[0] + hi[0], 0}, th[2] = {0, 0};
+    for (int c = 0; c < 3; ++c) {
+      const auto q = dropped(d, plc_.points[tris[k][c]]);
+      for (int i = 0; i < 2; ++i) {
+        tl[i] = c == 0 ? q[i] : std::min(tl[i], q[i]);
+        th[i] = c == 0 ? q[i] : std::max(th[i], q[i]);
+      }
+    }
+    const auto [i0, i1] = range(tl[0] - g.slack, th[0] + g.slack, g.x0, g.nx);
+    const auto [j0, j1] = range(tl[1] - g.slack, th[1] + g.slack, g.y0, g.ny);
+    for (int i = i0; i <= i1; ++i)
+      for (int j = j0; j <= j1; ++j)
+        buckets[std::size_t(j) * std::size_t(g.nx) + std::size_t(i)].push_back(k);
+  }
+  g.first.assign(1, 0);
+  for (const auto& b : buckets) {
+    g.items.insert(g.items.end(), b.begin(), b.end());
+    g.first.push_back(std::uint32_t(g.items.size()));
+  }
 }
 
 // Whether an edge of f's boundary enters the open triangle `face`, in f's plane dropped to 2D
@@ -180,8 +246,26 @@ const std::vector<std::uint32_t>& FacetMembership::facets_of(const delaunay::Ver
 }
 
 bool FacetMembership::inside_facet(std::uint32_t f, const Point3& x) const {
-  for (const auto& t : tri_[f])
-    if (inside_triangle(x, plc_.points[t[0]], plc_.points[t[1]], plc_.points[t[2]])) return true;
+  auto inside = [&](const std::array<PointId, 3>& t) {
+    return inside_triangle(x, plc_.points[t[0]], plc_.points[t[1]], plc_.points[t[2]]);
+  };
+  const TriangleGrid& g = grid_[f];
+  if (g.nx == 0) return std::any_of(tri_[f].begin(), tri_[f].end(), inside);
+  // x's projection on the plane lies within x's distance from it of x's own 2D point.
+  const double reach = 1.01 * std::abs(dot(g.normal, sub(x, g.origin))) + g.slack;
+  const auto q = dropped(drop_[f], x);
+  const double a0 = (q[0] - reach - g.x0) / g.size, a1 = (q[0] + reach - g.x0) / g.size;
+  const double b0 = (q[1] - reach - g.y0) / g.size, b1 = (q[1] + reach - g.y0) / g.size;
+  if (!(a1 >= 0 && b1 >= 0 && a0 < g.nx && b0 < g.ny)) return false; // off the grid, or NaN
+  auto bucket = [](double a, int m) { return int(std::clamp(std::floor(a), 0.0, double(m - 1))); };
+  const int i0 = bucket(a0, g.nx), i1 = bucket(a1, g.nx);
+  const int j0 = bucket(b0, g.ny), j1 = bucket(b1, g.ny);
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      const std::size_t b = std::size_t(j) * std::size_t(g.nx) + std::size_t(i);
+      for (std::uint32_t k = g.first[b]; k < g.first[b + 1]; ++k)
+        if (inside(tri_[f][g.items[k]])) return true;
+    }
   return false;
 }
 

@@ -1,6 +1,7 @@
 // Tests of the domain stage: the tetrahedra of a conforming Delaunay tetrahedralization split
 // into outside, holes and regions across the faces on facets.
 #include "collarmesh/domain.hpp"
+#include "collarmesh/geometry.hpp"
 #include "collarmesh/mesh_check.hpp"
 
 #include "plc_support.hpp"
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 using namespace collarmesh;
 
@@ -129,4 +131,72 @@ TEST(Domain, FaceAcrossANotchIsOnNoFacet) {
   EXPECT_EQ(member.flat_on_facet(m.dt, {6, 7, 8, 9}), FlatCell::wall);
   EXPECT_EQ(member.flat_on_facet(m.dt, {7, 8, 10, 11}), FlatCell::across);
   EXPECT_EQ(member.flat_on_facet(m.dt, {0, 1, 2, 6}), FlatCell::none);
+}
+
+// A facet of many triangles is searched through a grid of its triangles' boxes: the answers are
+// those of testing every triangle, on the facet, on its edges and corners, off its plane and
+// beyond its boundary.
+TEST(FacetMembership, InsideAFacetOfManyTrianglesAnswersAsTestingEveryTriangle) {
+  Plc plc;
+  const int n = 7; // 7 x 7 points, 72 triangles, on a tilted plane
+  const Point3 o{0.3, -1.2, 2.0}, u{1.0, 0.2, 0.1}, w{-0.1, 0.7, 0.4};
+  auto at = [&](double s, double t) {
+    return Point3{o.x + s * u.x + t * w.x, o.y + s * u.y + t * w.y, o.z + s * u.z + t * w.z};
+  };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      plc.points.push_back(at(i, j));
+  auto id = [&](int i, int j) { return PointId(j * n + i); };
+  Facet f;
+  std::vector<PointId> loop;
+  for (int i = 0; i < n - 1; ++i)
+    loop.push_back(id(i, 0));
+  for (int j = 0; j < n - 1; ++j)
+    loop.push_back(id(n - 1, j));
+  for (int i = n - 1; i > 0; --i)
+    loop.push_back(id(i, n - 1));
+  for (int j = n - 1; j > 0; --j)
+    loop.push_back(id(0, j));
+  f.polygons.push_back(loop);
+  const Point3 nrm{u.y * w.z - u.z * w.y, u.z * w.x - u.x * w.z, u.x * w.y - u.y * w.x};
+  const double len = std::sqrt(nrm.x * nrm.x + nrm.y * nrm.y + nrm.z * nrm.z);
+  f.normal = {nrm.x / len, nrm.y / len, nrm.z / len};
+  plc.facets.push_back(f);
+  std::vector<std::vector<std::array<PointId, 3>>> tri(1);
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      // An L-shaped facet: the upper right quarter is a notch.
+      if (i >= n / 2 && j >= n / 2) continue;
+      tri[0].push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      tri[0].push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  ASSERT_GT(tri[0].size(), 16u) << "enough triangles for the grid";
+  const FacetMembership member(plc, tri);
+  auto every = [&](const Point3& x) {
+    for (const auto& t : tri[0])
+      if (inside_triangle(x, plc.points[t[0]], plc.points[t[1]], plc.points[t[2]])) return true;
+    return false;
+  };
+  std::size_t inside = 0, checked = 0;
+  auto check = [&](const Point3& x) {
+    const bool want = every(x);
+    EXPECT_EQ(member.inside_facet(0, x), want) << x.x << " " << x.y << " " << x.z;
+    inside += want;
+    ++checked;
+  };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      check(at(i, j));              // corners
+      check(at(i + 0.5, j));        // edge midpoints
+      check(at(i + 0.25, j + 0.5)); // inside triangles
+    }
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> s(-1.5, n + 0.5);
+  for (double off : {0.0, 1e-12, -1e-9, 0.3, -2.0})
+    for (int k = 0; k < 2000; ++k) {
+      const Point3 p = at(s(rng), s(rng));
+      check({p.x + off * f.normal.x, p.y + off * f.normal.y, p.z + off * f.normal.z});
+    }
+  EXPECT_GT(inside, checked / 4) << "points inside and outside, both";
+  EXPECT_LT(inside, checked);
 }

@@ -89,6 +89,19 @@ private:
   std::vector<int> drop_;
   std::vector<std::vector<BoundaryEdge>> boundary_;
   std::vector<std::uint32_t> none_;
+  /// Per facet of more than kGridAbove triangles: its triangles bucketed by their boxes in the
+  /// facet's 2D coordinates (drop_), so that inside_facet tests those near x only. On
+  /// bug32596_abc_0_13.step a loop over all of them was 21% of a conformity round (perf).
+  struct TriangleGrid {
+    double x0 = 0, y0 = 0, size = 0; // lower corner and bucket side
+    int nx = 0, ny = 0;              // 0: no grid, test every triangle
+    Point3 origin, normal;           // a point of the facet and its unit normal
+    double slack = 0;                // what the facet's triangles stray from its plane, and more
+    std::vector<std::uint32_t> first, items; // bucket b: items[first[b] .. first[b + 1])
+  };
+  static constexpr std::size_t kGridAbove = 16;
+  std::vector<TriangleGrid> grid_;
+  void build_grid(std::uint32_t f);
 };
 
 /// Tags every finite cell of `dt` with its region: 0 outside the domain or in a hole, k > 0 for
