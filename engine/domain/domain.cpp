@@ -157,13 +157,12 @@ void FacetMembership::build_grid(std::uint32_t f) {
   };
   std::vector<std::vector<std::uint32_t>> buckets(std::size_t(g.nx) * std::size_t(g.ny));
   for (std::uint32_t k = 0; k < tris.size(); ++k) {
-    double tl[2] = {lo[0] + hi[0], 0}, th[2] = {0, 0};
-    for (int c = 0; c < 3; ++c) {
+    const auto q0 = dropped(d, plc_.points[tris[k][0]]);
+    double tl[2] = {q0[0], q0[1]}, th[2] = {q0[0], q0[1]};
+    for (int c = 1; c < 3; ++c) {
       const auto q = dropped(d, plc_.points[tris[k][c]]);
-      for (int i = 0; i < 2; ++i) {
-        tl[i] = c == 0 ? q[i] : std::min(tl[i], q[i]);
-        th[i] = c == 0 ? q[i] : std::max(th[i], q[i]);
-      }
+      for (int i = 0; i < 2; ++i)
+        tl[i] = std::min(tl[i], q[i]), th[i] = std::max(th[i], q[i]);
     }
     const auto [i0, i1] = range(tl[0] - g.slack, th[0] + g.slack, g.x0, g.nx);
     const auto [j0, j1] = range(tl[1] - g.slack, th[1] + g.slack, g.y0, g.ny);
@@ -189,7 +188,8 @@ bool FacetMembership::boundary_enters(std::uint32_t f, const delaunay::Delaunay&
   using P2 = K::Point_2;
   const int d = drop_[f];
   auto flat = [d](const Point3& p) {
-    return d == 0 ? P2(p.y, p.z) : (d == 1 ? P2(p.z, p.x) : P2(p.x, p.y));
+    const auto q = dropped(d, p);
+    return P2(q[0], q[1]);
   };
   const P2 t[3] = {flat(dt.point(face[0])), flat(dt.point(face[1])), flat(dt.point(face[2]))};
   const auto o = CGAL::orientation(t[0], t[1], t[2]);
