@@ -120,6 +120,11 @@ std::array<double, 2> dropped(int d, const Point3& p) {
   return d == 0 ? std::array<double, 2>{p.y, p.z}
                 : (d == 1 ? std::array<double, 2>{p.z, p.x} : std::array<double, 2>{p.x, p.y});
 }
+// The bucket of coordinate a on an axis of m buckets of side `size` from o, clamped to the
+// grid (in doubles, so that a point far off it does not overflow an int).
+int bucket_of(double a, double o, double size, int m) {
+  return int(std::clamp(std::floor((a - o) / size), 0.0, double(m - 1)));
+}
 } // namespace
 
 void FacetMembership::build_grid(std::uint32_t f) {
@@ -150,11 +155,6 @@ void FacetMembership::build_grid(std::uint32_t f) {
   g.x0 = lo[0], g.y0 = lo[1];
   g.nx = std::max(1, int(std::ceil((hi[0] - lo[0]) / g.size)));
   g.ny = std::max(1, int(std::ceil((hi[1] - lo[1]) / g.size)));
-  auto range = [&](double a, double b, double o, int m) {
-    const int i = std::clamp(int(std::floor((a - o) / g.size)), 0, m - 1);
-    const int j = std::clamp(int(std::floor((b - o) / g.size)), 0, m - 1);
-    return std::pair<int, int>{i, j};
-  };
   std::vector<std::vector<std::uint32_t>> buckets(std::size_t(g.nx) * std::size_t(g.ny));
   for (std::uint32_t k = 0; k < tris.size(); ++k) {
     const auto q0 = dropped(d, plc_.points[tris[k][0]]);
@@ -164,8 +164,10 @@ void FacetMembership::build_grid(std::uint32_t f) {
       for (int i = 0; i < 2; ++i)
         tl[i] = std::min(tl[i], q[i]), th[i] = std::max(th[i], q[i]);
     }
-    const auto [i0, i1] = range(tl[0] - g.slack, th[0] + g.slack, g.x0, g.nx);
-    const auto [j0, j1] = range(tl[1] - g.slack, th[1] + g.slack, g.y0, g.ny);
+    const int i0 = bucket_of(tl[0] - g.slack, g.x0, g.size, g.nx);
+    const int i1 = bucket_of(th[0] + g.slack, g.x0, g.size, g.nx);
+    const int j0 = bucket_of(tl[1] - g.slack, g.y0, g.size, g.ny);
+    const int j1 = bucket_of(th[1] + g.slack, g.y0, g.size, g.ny);
     for (int i = i0; i <= i1; ++i)
       for (int j = j0; j <= j1; ++j)
         buckets[std::size_t(j) * std::size_t(g.nx) + std::size_t(i)].push_back(k);
@@ -254,12 +256,11 @@ bool FacetMembership::inside_facet(std::uint32_t f, const Point3& x) const {
   // x's projection on the plane lies within x's distance from it of x's own 2D point.
   const double reach = 1.01 * std::abs(dot(g.normal, sub(x, g.origin))) + g.slack;
   const auto q = dropped(drop_[f], x);
-  const double a0 = (q[0] - reach - g.x0) / g.size, a1 = (q[0] + reach - g.x0) / g.size;
-  const double b0 = (q[1] - reach - g.y0) / g.size, b1 = (q[1] + reach - g.y0) / g.size;
-  if (!(a1 >= 0 && b1 >= 0 && a0 < g.nx && b0 < g.ny)) return false; // off the grid, or NaN
-  auto bucket = [](double a, int m) { return int(std::clamp(std::floor(a), 0.0, double(m - 1))); };
-  const int i0 = bucket(a0, g.nx), i1 = bucket(a1, g.nx);
-  const int j0 = bucket(b0, g.ny), j1 = bucket(b1, g.ny);
+  const double a0 = q[0] - reach, a1 = q[0] + reach, b0 = q[1] - reach, b1 = q[1] + reach;
+  if (!(a1 >= g.x0 && b1 >= g.y0 && a0 < g.x0 + g.nx * g.size && b0 < g.y0 + g.ny * g.size))
+    return false; // off the grid, or NaN
+  const int i0 = bucket_of(a0, g.x0, g.size, g.nx), i1 = bucket_of(a1, g.x0, g.size, g.nx);
+  const int j0 = bucket_of(b0, g.y0, g.size, g.ny), j1 = bucket_of(b1, g.y0, g.size, g.ny);
   for (int j = j0; j <= j1; ++j)
     for (int i = i0; i <= i1; ++i) {
       const std::size_t b = std::size_t(j) * std::size_t(g.nx) + std::size_t(i);
