@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <map>
 #include <memory_resource>
 #include <optional>
@@ -528,7 +529,7 @@ private:
     }
     // Cells around v sharing a face (v, x, y), by the edge (x, y): a sorted list, not a map of
     // lists (stars of tens of thousands of cells on anchor.off made those allocations 15% of the
-    // time by perf). Sweeps in the edge order pass tags on across faces not on a facet.
+    // time by perf).
     std::vector<std::pair<std::array<VertexId, 2>, std::uint32_t>> edges;
     edges.reserve(3 * star.size());
     for (std::size_t i = 0; i < star.size(); ++i) {
@@ -538,26 +539,41 @@ private:
       edges.push_back({{f[1], f[2]}, std::uint32_t(i)});
     }
     std::sort(edges.begin(), edges.end());
-    std::vector<std::size_t> links; // the first of two cells on an edge, in the edge order
+    // Each cell's neighbours around v, with the edge of the face between them: up to three.
+    constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::array<std::uint32_t, 3>> across(star.size(), {kNone, kNone, kNone});
+    auto link = [&](std::uint32_t a, std::uint32_t edge) {
+      for (auto& slot : across[a])
+        if (slot == kNone) return void(slot = edge);
+    };
     for (std::size_t i = 0; i < edges.size();) {
       std::size_t j = i + 1;
       while (j < edges.size() && edges[j].first == edges[i].first)
         ++j;
-      if (j - i == 2) links.push_back(i);
+      if (j - i == 2) {
+        link(edges[i].second, std::uint32_t(i));
+        link(edges[i + 1].second, std::uint32_t(i));
+      }
       i = j;
     }
-    for (bool changed = true; changed;) {
-      changed = false;
-      for (std::size_t l : links) {
-        const std::uint32_t a = edges[l].second, b = edges[l + 1].second;
-        if ((tag[a] < 0) == (tag[b] < 0)) continue;
-        const auto& e = edges[l].first;
+    // Breadth first from the tagged cells across faces on no facet: each face is looked at from
+    // its tagged side once. (Sweeps in the edge order until nothing changed took up to five
+    // passes over stars of 500000 cells on mpi.off.)
+    std::vector<std::uint32_t> todo;
+    todo.reserve(star.size());
+    for (std::uint32_t i = 0; i < star.size(); ++i)
+      if (tag[i] >= 0) todo.push_back(i);
+    for (std::size_t k = 0; k < todo.size(); ++k) {
+      const std::uint32_t a = todo[k];
+      for (std::uint32_t edge : across[a]) {
+        if (edge == kNone) break;
+        const std::uint32_t b =
+            edges[edge].second == a ? edges[edge + 1].second : edges[edge].second;
+        if (tag[b] >= 0) continue;
+        const auto& e = edges[edge].first;
         if (member_.facet_of_face(dt_, v, e[0], e[1]) >= 0) continue;
-        if (tag[a] < 0)
-          tag[a] = tag[b];
-        else
-          tag[b] = tag[a];
-        changed = true;
+        tag[b] = tag[a];
+        todo.push_back(b);
       }
     }
     for (std::size_t i = 0; i < star.size(); ++i) {
