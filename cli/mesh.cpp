@@ -37,6 +37,7 @@ json stats_json(const RefineStats& s) {
           {"rejected", s.rejected},
           {"left_in_collar", s.left_in_collar},
           {"left_large_zone", s.left_large_zone},
+          {"left_far", s.left_far},
           {"left_unsplittable", s.left_unsplittable},
           {"left_beyond", s.left_beyond},
           {"beyond_splits", s.beyond_splits},

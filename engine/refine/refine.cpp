@@ -811,7 +811,11 @@ private:
       if (put(x, {VertexKind::free, -1, 0}, cv[0]) != delaunay::none)
         ++(for_sliver ? st_.sliver_points : st_.circumcentres);
     };
-    const Beyond past = beyond(cv, x, ref);
+    const Beyond past = beyond(cv, x, ref, in_region ? kRegionWalkCells : kWalkCells);
+    if (past.cut && in_region) {
+      if (!for_sliver) ++st_.left_far;
+      return leave();
+    }
     if (past.facet >= 0) {
       // x beyond a facet is dealt with where the walk meets it, so the adaptive rule asks the
       // region there too. A flat tetrahedron across a fold (two facets a small angle apart) has
@@ -964,18 +968,30 @@ private:
   // vertices inside it (pinion_small.off: splits at the centroid of such a face never removed it
   // and went on at that point). The walk's last cell is where a search around x starts
   // (near()): from a corner of cv it would walk there again, around that corner first.
+  //
+  // How far the walk goes: far enough for any circumcentre outside the collar region, whose
+  // rules need to know whether it lies beyond a facet. For one inside the region the walk only
+  // serves the search of first_rejection, and the region may keep any poor tetrahedron: a walk
+  // of more cells than kRegionWalkCells leaves the tetrahedron (`left_far`). On mpi.off the
+  // walks of the quality phase's first 80000 circumcentres, all but 0.1% in the region, crossed
+  // 2451 to 7591 cells on average, 0.24 to 1.4 ms each (debug counters, not committed): fans
+  // of flat tetrahedra around segments 0.0046 degrees apart; 23 of the 80000 were inserted.
+  static constexpr std::size_t kWalkCells = 100000;
+  static constexpr std::size_t kRegionWalkCells = 64;
   struct Beyond {
     std::int32_t facet = -1;
     Face face{};
     Point3 at{};
     bool hull = false;
+    bool cut = false; ///< the walk was stopped at its bound before it met a facet or x
     CellVertices last{};
     delaunay::CellRef last_ref{};
     delaunay::Near near(VertexId otherwise) const {
       return {otherwise, last_ref.cell != nullptr ? &last : nullptr, last_ref};
     }
   };
-  Beyond beyond(const CellVertices& cv, const Point3& x, delaunay::CellRef ref) const {
+  Beyond beyond(const CellVertices& cv, const Point3& x, delaunay::CellRef ref,
+                std::size_t max_cells = kWalkCells) const {
     Beyond out;
     const Point3 g = mul(0.25, add(add(dt_.point(cv[0]), dt_.point(cv[1])),
                                    add(dt_.point(cv[2]), dt_.point(cv[3]))));
@@ -990,10 +1006,12 @@ private:
     // The walk stops at the first face on a facet between two of its cells.
     bool left_hull = false, have_prev = false, hit = false;
     CellVertices prev{};
+    std::size_t walked = 0;
     dt_.for_each_cell_along(
-        g, x, delaunay::Near{cv[0], &cv, ref}, 100000,
+        g, x, delaunay::Near{cv[0], &cv, ref}, max_cells + 1,
         [&](const CellVertices& c) {
           out.last = c;
+          if (++walked > max_cells) return !(out.cut = true);
           if (have_prev) {
             Face shared{};
             int n = 0;
@@ -1014,7 +1032,7 @@ private:
           return true;
         },
         &left_hull, &out.last_ref);
-    if (hit) return out;
+    if (hit || out.cut) return out;
     out.hull = left_hull;
     if (!left_hull || !have_prev) return out;
     const CellVertices& last = prev;

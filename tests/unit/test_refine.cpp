@@ -203,6 +203,9 @@ TEST(Refine, WedgeOfOneDegreeLeavesPoorTetrahedraInTheCollarRegion) {
   const MeshVerdict v = check_mesh(r.a.plc(), r.tri, r.mesh);
   EXPECT_TRUE(v.holds()) << v.summary();
   EXPECT_GT(r.stats.left_in_collar, 0u);
+  // Some were left because the walk to their circumcentre in the region went too far
+  // (kRegionWalkCells): they are in the region by verify's count too.
+  EXPECT_GT(r.stats.left_far, 0u);
   EXPECT_GE(v.quality.above_mu_in_collar, r.stats.left_in_collar);
   // Those outside are the ones counted apart (stuck, or beyond the hull), not silently lost.
   EXPECT_LE(v.quality.above_mu - v.quality.above_mu_in_collar,

@@ -80,6 +80,9 @@ struct RefineStats {
   /// Times the adaptive rule left a poor tetrahedron whose circumcentre's conflict zone had more
   /// cells than it searches for a reason to reject it (none among them)
   std::size_t left_large_zone = 0;
+  /// Times the adaptive rule left a poor tetrahedron whose circumcentre lies further from it
+  /// than the walk there goes in the region (more cells than kRegionWalkCells in refine.cpp)
+  std::size_t left_far = 0;
   /// Times a poor tetrahedron was left because its circumcentre lies beyond a subfacet that
   /// neither the circumcentre nor a corner off that facet encroaches (splitting that subfacet
   /// would not remove it); outside the adaptive rule, so `verify` (c) reports those still there.
