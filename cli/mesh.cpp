@@ -44,6 +44,7 @@ json stats_json(const RefineStats& s) {
           {"left_stuck", s.left_stuck},
           {"flat_split", s.flat_split},
           {"retag_points", s.retag_points},
+          {"tag_clashes", s.tag_clashes},
           {"slivers_found", s.slivers_found},
           {"sliver_points", s.sliver_points},
           {"slivers_rejected", s.slivers_rejected},

@@ -739,7 +739,9 @@ std::optional<std::array<Delaunay::Across, 4>> Delaunay::across(const CellVertic
   for (int k = 0; k < 4; ++k) {
     const CellHandle n = cell->neighbor(cell->index(I.handle(c[k])));
     out[k].tag = n->info().tag;
-    if (!I.dt.is_infinite(n)) out[k].opposite = n->vertex(n->index(cell))->info().id;
+    if (I.dt.is_infinite(n)) continue;
+    out[k].opposite = n->vertex(n->index(cell))->info().id;
+    out[k].ref = {&*n};
   }
   return out;
 }

@@ -221,6 +221,7 @@ private:
   std::vector<CellVertices> stuck_;
   std::map<CellVertices, int> rejections_;
   std::vector<VertexId> near_, star_; // split_subfacet's scratch
+  std::vector<VertexId> untagged_;    // inserted in the quality phase, stars not yet tagged
   // Scratch of improve()'s search in the collar region: vertices met (by epoch), faces on facets.
   std::vector<std::uint32_t> seen_;
   std::uint32_t epoch_ = 0;
@@ -469,7 +470,7 @@ private:
     queue_around(v, nullptr, facets);
     for (VertexId u : zone)
       queue_around(u, &around, facets);
-    if (quality_) tag_star(v);
+    if (quality_) untagged_.push_back(v); // tagged when conform() has restored the facets
     progress();
     return v;
   }
@@ -509,77 +510,82 @@ private:
     if (face_pending_.insert({f, face}).second) face_q_.push_back({f, face});
   }
 
-  // Region tags of the cells a new vertex v made: across each cavity face from the cell that
-  // was there, then around v across faces on no facet.
-  void tag_star(VertexId v) {
-    auto star = dt_.star(v);
-    std::vector<std::int64_t> tag(star.size(), -1);
-    auto opposite = [&](const CellVertices& cv) {
-      Face f{};
-      int k = 0;
-      for (VertexId w : cv)
-        if (w != v) f[k++] = w;
-      std::sort(f.begin(), f.end());
-      return f;
+  // Region tags of the cells made since the last tagging, once conformity is restored: across
+  // each face between such a cell and an older one (whose tag stands) from the older one, then
+  // between the new cells across faces on no facet. They are the cells around the vertices
+  // inserted since (every cell an insertion makes has the new vertex as a corner, and vertices
+  // are never removed). Tagging each new vertex's star at once instead passed tags on through
+  // facets not yet restored: on bm2_ec_lever-A.stp a debug build (not committed) found two
+  // tags, outside and inside, meeting across a face on no facet in 1.8% of the stars (5001 of
+  // 284524), during the splits of conform() after a circumcentre (faces of a subfacet split on
+  // facet 62 to vertices of facet 38, 15 subfacets queued).
+  void tag_new_cells() {
+    std::sort(untagged_.begin(), untagged_.end());
+    untagged_.erase(std::unique(untagged_.begin(), untagged_.end()), untagged_.end());
+    struct Made {
+      CellVertices cell;
+      delaunay::Delaunay::CellRef ref;
     };
-    for (std::size_t i = 0; i < star.size(); ++i) {
-      const Face f = opposite(star[i].cell);
-      if (member_.facet_of_face(dt_, f[0], f[1], f[2]) >= 0) continue;
-      tag[i] = star[i].opposite_infinite ? 0 : star[i].opposite_tag;
-    }
-    // Cells around v sharing a face (v, x, y), by the edge (x, y): a sorted list, not a map of
-    // lists (stars of tens of thousands of cells on anchor.off made those allocations 15% of the
-    // time by perf).
-    std::vector<std::pair<std::array<VertexId, 2>, std::uint32_t>> edges;
-    edges.reserve(3 * star.size());
-    for (std::size_t i = 0; i < star.size(); ++i) {
-      const Face f = opposite(star[i].cell);
-      edges.push_back({{f[0], f[1]}, std::uint32_t(i)});
-      edges.push_back({{f[0], f[2]}, std::uint32_t(i)});
-      edges.push_back({{f[1], f[2]}, std::uint32_t(i)});
-    }
-    std::sort(edges.begin(), edges.end());
-    // Each cell's neighbours around v, with the edge of the face between them: up to three.
-    constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
-    std::vector<std::array<std::uint32_t, 3>> across(star.size(), {kNone, kNone, kNone});
-    auto link = [&](std::uint32_t a, std::uint32_t edge) {
-      for (auto& slot : across[a])
-        if (slot == kNone) return void(slot = edge);
+    std::vector<Made> made;
+    std::unordered_map<const void*, std::uint32_t> index; // by the cells' references
+    for (VertexId v : untagged_)
+      for (const auto& sc : dt_.star(v))
+        if (index.emplace(sc.ref.cell, std::uint32_t(made.size())).second)
+          made.push_back({sc.cell, sc.ref});
+    untagged_.clear();
+    constexpr std::uint32_t kOld = std::numeric_limits<std::uint32_t>::max();
+    std::vector<std::int64_t> tag(made.size(), -1);
+    std::vector<std::array<std::uint32_t, 4>> next(made.size(), {kOld, kOld, kOld, kOld});
+    auto on_facet = [&](const CellVertices& c, int k) {
+      const Face f = sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]);
+      return member_.facet_of_face(dt_, f[0], f[1], f[2]) >= 0;
     };
-    for (std::size_t i = 0; i < edges.size();) {
-      std::size_t j = i + 1;
-      while (j < edges.size() && edges[j].first == edges[i].first)
-        ++j;
-      if (j - i == 2) {
-        link(edges[i].second, std::uint32_t(i));
-        link(edges[i + 1].second, std::uint32_t(i));
+    for (std::uint32_t i = 0; i < made.size(); ++i) {
+      const CellVertices& c = made[i].cell;
+      const auto across = dt_.across(c, made[i].ref);
+      if (!across) continue;
+      for (int k = 0; k < 4; ++k) {
+        const auto& a = (*across)[std::size_t(k)];
+        if (a.ref.cell != nullptr) {
+          const auto it = index.find(a.ref.cell);
+          if (it != index.end()) {
+            next[i][std::size_t(k)] = it->second;
+            continue;
+          }
+        }
+        // An older cell (or the outside of the hull) across a face on no facet: its tag. Two
+        // older cells of different tags so are the tags of two regions meeting, counted.
+        const std::int64_t t = a.opposite == delaunay::none ? 0 : a.tag;
+        if (tag[i] == t || on_facet(c, k)) continue;
+        if (tag[i] < 0)
+          tag[i] = t;
+        else
+          ++st_.tag_clashes;
       }
-      i = j;
     }
-    // Breadth first from the tagged cells across faces on no facet: each face is looked at from
-    // its tagged side once. (Sweeps in the edge order until nothing changed took up to five
-    // passes over stars of 500000 cells on mpi.off.)
+    // Breadth first from those across faces on no facet, each face looked at from its tagged
+    // side once.
     std::vector<std::uint32_t> todo;
-    todo.reserve(star.size());
-    for (std::uint32_t i = 0; i < star.size(); ++i)
+    todo.reserve(made.size());
+    for (std::uint32_t i = 0; i < made.size(); ++i)
       if (tag[i] >= 0) todo.push_back(i);
-    for (std::size_t k = 0; k < todo.size(); ++k) {
-      const std::uint32_t a = todo[k];
-      for (std::uint32_t edge : across[a]) {
-        if (edge == kNone) break;
-        const std::uint32_t b =
-            edges[edge].second == a ? edges[edge + 1].second : edges[edge].second;
-        if (tag[b] >= 0) continue;
-        const auto& e = edges[edge].first;
-        if (member_.facet_of_face(dt_, v, e[0], e[1]) >= 0) continue;
-        tag[b] = tag[a];
-        todo.push_back(b);
+    for (std::size_t q = 0; q < todo.size(); ++q) {
+      const std::uint32_t i = todo[q];
+      for (int k = 0; k < 4; ++k) {
+        const std::uint32_t j = next[i][std::size_t(k)];
+        if (j == kOld || tag[j] == tag[i] || on_facet(made[i].cell, k)) continue;
+        if (tag[j] >= 0) {
+          if (i < j) ++st_.tag_clashes; // seen from both sides
+          continue;
+        }
+        tag[j] = tag[i];
+        todo.push_back(j);
       }
     }
-    for (std::size_t i = 0; i < star.size(); ++i) {
+    for (std::uint32_t i = 0; i < made.size(); ++i) {
       const std::uint32_t t = tag[i] < 0 ? 0 : std::uint32_t(tag[i]);
-      dt_.set_cell_tag(star[i].cell, star[i].ref, t);
-      if (t > 0) consider(star[i].cell, t, star[i].ref);
+      dt_.set_cell_tag(made[i].cell, made[i].ref, t);
+      if (t > 0) consider(made[i].cell, t, made[i].ref);
     }
   }
 
@@ -600,6 +606,7 @@ private:
   // Tags the domain by the flood fill, and its regions' volume bounds with it.
   void tag() {
     tagged_at_ = edits_;
+    untagged_.clear(); // the fill tags every cell
     st_.domain = tag_domain(dt_, plc_, tri_, regions_);
     region_max_volume_.assign(regions_.size() + 1, o_.max_volume);
     for (std::size_t k = 0; k < regions_.size(); ++k)
@@ -750,9 +757,9 @@ private:
       const Point3 n = unit(plc_.facets[facet].normal);
       const Point3& o = dt_.point(cv[0]);
       bool above = false, below = false;
-      for (const auto& [w, t] : *across) {
-        if (w == delaunay::none || t == 0) continue;
-        const double side = dot(n, sub(dt_.point(w), o));
+      for (const auto& a : *across) {
+        if (a.opposite == delaunay::none || a.tag == 0) continue;
+        const double side = dot(n, sub(dt_.point(a.opposite), o));
         (side > 0 ? above : below) = true;
       }
       if (!(above && below)) continue;
@@ -1151,6 +1158,7 @@ private:
       face_pending_.erase({f, face});
       if (subfacet_missing(f, face)) split_subfacet(f, face);
     }
+    if (!untagged_.empty()) tag_new_cells();
   }
 
   // The queue misses a subfacet whose split point encroached a subsegment or an arc (split

@@ -414,6 +414,14 @@ TEST(Delaunay, CellReferencesFindTheirCellUntilItIsDestroyed) {
           for (VertexId x : n)
             if (x != u && x != v && x != w) expected = x;
       EXPECT_EQ((*a)[k].opposite, expected);
+      // and its reference finds that cell, with its tag
+      if (expected == none) {
+        EXPECT_EQ((*a)[k].ref.cell, nullptr);
+      } else {
+        const CellVertices n{u, v, w, expected};
+        EXPECT_EQ(dt.cell_tag(n, (*a)[k].ref), dt.cell_tag(n));
+        EXPECT_EQ(dt.cell_tag(n, (*a)[k].ref), std::optional<std::uint32_t>((*a)[k].tag));
+      }
     }
   }
   // An insertion destroys its conflict cells: their references answer no cell, the others

@@ -180,6 +180,8 @@ TEST(Refine, CubeIsDelaunayConformingAndHasNoPoorTetrahedron) {
   EXPECT_EQ(v.quality.above_mu, 0u);
   EXPECT_EQ(r.stats.left_in_collar, 0u);
   EXPECT_GT(r.mesh.tets.size(), 0u);
+  // The tags kept up cell by cell never met across a face on no facet.
+  EXPECT_EQ(r.stats.tag_clashes, 0u);
 }
 
 TEST(Refine, MaxVolumeBoundsEveryTetrahedron) {
@@ -206,6 +208,7 @@ TEST(Refine, WedgeOfOneDegreeLeavesPoorTetrahedraInTheCollarRegion) {
   // Some were left because the walk to their circumcentre in the region went too far
   // (kRegionWalkCells): they are in the region by verify's count too.
   EXPECT_GT(r.stats.left_far, 0u);
+  EXPECT_EQ(r.stats.tag_clashes, 0u);
   EXPECT_GE(v.quality.above_mu_in_collar, r.stats.left_in_collar);
   // Those outside are the ones counted apart (stuck, or beyond the hull), not silently lost.
   EXPECT_LE(v.quality.above_mu - v.quality.above_mu_in_collar,

@@ -256,10 +256,12 @@ public:
   /// set_cell_tag(c, tag) through c's reference (see cell_tag(c, ref)).
   bool set_cell_tag(const CellVertices& c, CellRef ref, std::uint32_t tag);
   /// What lies across the face of cell c opposite c[k]: the vertex of that cell off the face
-  /// (`none` where it is infinite) and its tag. Nothing if c is no cell.
+  /// (`none` where it is infinite), its tag, and a reference to it (null where it is infinite).
+  /// Nothing if c is no cell.
   struct Across {
     VertexId opposite = none;
     std::uint32_t tag = 0;
+    CellRef ref{};
   };
   std::optional<std::array<Across, 4>> across(const CellVertices& c, CellRef ref = {}) const;
 

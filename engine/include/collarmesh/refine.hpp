@@ -97,6 +97,11 @@ struct RefineStats {
   std::size_t flat_split = 0; ///< flat tetrahedra on internal facets split in the plane
   /// Points inserted for poor tetrahedra found only when the domain was tagged anew at the end.
   std::size_t retag_points = 0;
+  /// Faces on no facet with cells of two different region tags on their sides, found when the
+  /// cells made since conformity was last restored are tagged: where the tags kept up during
+  /// the refinement have drifted from the flood fill's (engine/refine/README.md). 0 when they
+  /// are consistent.
+  std::size_t tag_clashes = 0;
   /// Phase 3: slivers found when it starts, their face centres inserted, those rejected (a
   /// subsegment, arc or subfacet encroached, or a facet between), and slivers at the end.
   std::size_t slivers_found = 0, sliver_points = 0, slivers_rejected = 0, slivers_left = 0;
