@@ -182,9 +182,10 @@ void FacetMembership::build_grid(std::uint32_t f) {
 // Whether an edge of f's boundary enters the open triangle `face`, in f's plane dropped to 2D
 // (dropping a coordinate keeps the doubles, so the predicates are exact on what they see). An
 // open triangle and a segment are apart exactly when the segment's line or one of the
-// triangle's edge lines has them on its two closed sides. Boundary edges at a corner of the
-// face (by the corner's kind: an input point at an end, a vertex on that segment) are skipped:
-// such a corner lies on the edge only up to rounding.
+// triangle's edge lines has them on its two closed sides. A boundary edge with an end at a
+// corner of the face (an input point) enters it when it leaves that corner into the face's angle
+// there; one through a corner that is a vertex on its segment is skipped: such a corner lies
+// on the edge only up to rounding.
 bool FacetMembership::boundary_enters(std::uint32_t f, const delaunay::Delaunay& dt,
                                       const std::array<delaunay::VertexId, 3>& face) const {
   using P2 = K::Point_2;
@@ -204,14 +205,29 @@ bool FacetMembership::boundary_enters(std::uint32_t f, const delaunay::Delaunay&
   for (int k = 0; k < 3; ++k)
     in[k] = dt.info(face[k]);
   for (const BoundaryEdge& e : boundary_[f]) {
+    const P2 p = flat(plc_.points[e.p]), q = flat(plc_.points[e.q]);
+    // A corner that is a vertex on the edge's segment lies on it only up to rounding: the edge
+    // is skipped.
     bool at_corner = false;
     for (const auto& i : in)
       at_corner = at_corner ||
-                  (i.kind == VertexKind::input_point &&
-                   (PointId(i.feature) == e.p || PointId(i.feature) == e.q)) ||
                   (i.kind == VertexKind::on_segment && e.segment >= 0 && i.feature == e.segment);
     if (at_corner) continue;
-    const P2 p = flat(plc_.points[e.p]), q = flat(plc_.points[e.q]);
+    for (int k = 0; k < 3 && !at_corner; ++k) {
+      if (in[k].kind != VertexKind::input_point) continue;
+      const PointId id = PointId(in[k].feature);
+      if (id != e.p && id != e.q) continue;
+      // The edge starts at this corner, exactly: it enters the face when it leaves the corner
+      // into the face's angle there (a flat cell's face across the rim of a hole, its corner on
+      // the rim: Domain.FlatCellStraddlingAHoleRimIsNoWall).
+      at_corner = true;
+      const P2& other = id == e.p ? q : p;
+      if ((id == e.p ? p : q) != t[k]) break; // not where the PLC has it: skipped
+      const P2 &b = t[(k + 1) % 3], &c = t[(k + 2) % 3];
+      if (CGAL::orientation(t[k], b, other) == o && CGAL::orientation(t[k], other, c) == o)
+        return true;
+    }
+    if (at_corner) continue;
     if (std::max(p.x(), q.x()) < lo_x || std::min(p.x(), q.x()) > hi_x ||
         std::max(p.y(), q.y()) < lo_y || std::min(p.y(), q.y()) > hi_y)
       continue;
@@ -360,15 +376,21 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
     std::uint32_t c0, c1; // c1 == c0 on the hull
   };
   std::vector<FacetFace> facet_faces;
-  // A tetrahedron flat on a facet lies in the facet's plane: it is a wall, not a passage (a face
-  // of it whose centroid rounds outside the facet must not connect the two sides). One flat
-  // across a hole or notch of the facet is a passage. Neither has volume, and neither is kept:
-  // one across a notch, walled in by flat cells on the facet, was a region of its own on
+  // A tetrahedron flat on a facet (four corners on it) has no volume and is not kept, but it is
+  // no wall either: each of its faces is a passage or not by itself, as any face is. Such a cell
+  // can straddle the facet's boundary, part over the facet and part over a hole or notch of it
+  // (a bore's rim, whose points the collar makes cocircular): as a wall it sealed the bores of
+  // bug32596_abc_0_13.step, whose air then counted as inside (6.3% of the volume). Kept, one
+  // across a notch, walled in by flat cells on the facet, was a region of its own on
   // pinion_small.off, with an edge along a segment that skipped a vertex on it.
   std::vector<FlatCell> flat(cells.size());
   for (std::uint32_t c = 0; c < cells.size(); ++c)
     flat[c] = member.flat_on_facet(dt, cells[c]);
-  auto wall = [&](std::uint32_t c) { return flat[c] == FlatCell::wall; };
+  // A face with collinear corners (of a flat cell) has no area to pass through, and its
+  // centroid, on a segment of the facet's boundary, may round to either side.
+  auto no_area = [&](const std::array<std::uint32_t, 3>& v) {
+    return CGAL::collinear(kp(dt.point(v[0])), kp(dt.point(v[1])), kp(dt.point(v[2])));
+  };
   // Each face once: from the cell of lower index, or from its only cell on the hull. The faces
   // that are no passage are cut from `across` after the pass, which reads it (bit k of
   // closed[c]: the face opposite corner k).
@@ -385,8 +407,8 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
       bool passage = false;
       if (f >= 0) {
         facet_faces.push_back({v, f, c0, c1});
-      } else if (wall(c0) || wall(c1)) {
-        // no passage through a flat tetrahedron
+      } else if ((flat[c0] != FlatCell::none || flat[c1] != FlatCell::none) && no_area(v)) {
+        // no passage
       } else if (c1 == c0) {
         touches_hull[c0] = 1;
       } else {

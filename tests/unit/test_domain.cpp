@@ -133,6 +133,57 @@ TEST(Domain, FaceAcrossANotchIsOnNoFacet) {
   EXPECT_EQ(member.flat_on_facet(m.dt, {0, 1, 2, 6}), FlatCell::none);
 }
 
+// A box with a blind pocket (a tetrahedron) below its top facet, open through a hole of the
+// facet, and on the facet four points of one circle: the opening's near corners X1, X2, its far
+// corner Y2, and Y1 on the facet's outer edge. Y2 lies a rounding above the plane, so the
+// Delaunay tetrahedralization has a cell on the four, flat but for rounding, that straddles the
+// rim X1 X2: its centroid is on the facet, its face X1 X2 Y2 is the pocket's opening, and its
+// faces X1 Y1 Y2 and X2 Y1 Y2, from the hull, reach over the opening. As a wall it sealed the
+// pocket's air in (as flat cells on their rims sealed five bores of bug32596_abc_0_13.step), and
+// so did those two faces, taken for faces on the facet: the rim starts at their corners X1, X2.
+TEST(Domain, FlatCellStraddlingAHoleRimIsNoWall) {
+  const double above = std::nextafter(1.0, 2.0);
+  const std::vector<Point3> p = {
+      {-3, -2, 0},   {3, -2, 0},   {3, 2, 0},         {-3, 2, 0}, // 0-3 bottom corners
+      {-3, -2, 1},   {3, -2, 1},   {3, 2, 1},         {-3, 2, 1}, // 4-7 top corners
+      {0, -2, 1},                                                 // 8: Y1, on the top's edge
+      {-0.5, -1, 1}, {0.5, -1, 1}, {0, -0.75, above},             // 9-11: X1, X2, Y2
+      {0, -0.9, 0.5}};                                            // 12: the pocket's bottom
+  // Y1, X1, X2 and Y2 lie on the circle of centre (0, -1.375) and radius 0.625 (0.5^2 = 0.25 x 1).
+  SurfaceSoup soup = test::soup_of(p,
+                                   {{0, 1, 5, 8, 4},
+                                    {1, 2, 6, 5},
+                                    {2, 3, 7, 6},
+                                    {3, 0, 4, 7},
+                                    {0, 3, 2, 1},
+                                    {12, 9, 10},
+                                    {12, 10, 11},
+                                    {12, 11, 9}},
+                                   true);
+  SoupPolygon top;
+  top.loops = {{4, 8, 5, 6, 7}, {9, 11, 10}};
+  top.hole_points = {{0, -0.9, 1}};
+  soup.polygons.push_back(top);
+  Meshed m;
+  mesh_points(m, soup);
+  const FacetMembership member(m.a.plc(), m.tri);
+  ASSERT_EQ(member.flat_on_facet(m.dt, {8, 9, 10, 11}), FlatCell::wall);
+  ASSERT_TRUE(m.dt.cell_tag({8, 9, 10, 11})) << "the fixture lost its flat cell";
+  for (const auto& f : m.tri) // the tetrahedralization conforms
+    for (const auto& t : f)
+      ASSERT_TRUE(m.dt.is_face(t[0], t[1], t[2]));
+  EXPECT_EQ(member.facet_of_face(m.dt, 8, 9, 10), 8);   // on the top, beside the pocket
+  EXPECT_EQ(member.facet_of_face(m.dt, 9, 10, 11), -1); // the pocket's opening
+  EXPECT_EQ(member.facet_of_face(m.dt, 8, 9, 11), -1);  // half over the opening
+  EXPECT_EQ(member.facet_of_face(m.dt, 8, 10, 11), -1);
+  DomainReport rep;
+  const TetMesh out = classify_domain(m.dt, m.a.plc(), m.tri, &rep);
+  EXPECT_NEAR(volume(out), 6 * 4 - 0.125 * 0.5 / 3, 1e-13);
+  EXPECT_EQ(rep.regions, 1u);
+  const MeshVerdict v = check_mesh(m.a.plc(), m.tri, out);
+  EXPECT_TRUE(v.holds()) << v.summary();
+}
+
 // A facet of many triangles is searched through a grid of its triangles' boxes: the answers are
 // those of testing every triangle, on the facet, on its edges and corners, off its plane and
 // beyond its boundary.

@@ -35,15 +35,17 @@ struct DomainReport {
   /// Tetrahedra whose four corners lie on one facet: flat but for the rounding of constructed
   /// points, between two triangulations of the same piece of facet; removed (the faces on either
   /// side cover the facet, and the rest stays Delaunay). Also those flat across a hole or notch
-  /// of their facet: no volume either, though the flood fill passes through them.
+  /// of their facet: no volume either. The flood fill passes through the faces of both kinds
+  /// that lie on no facet, as through any face.
   std::size_t flat_on_facet = 0;
 };
 
 /// How a cell lies on the facets (FacetMembership::flat_on_facet).
 enum class FlatCell {
   none,  ///< not with its four corners on one facet
-  wall,  ///< four corners on facet f and centroid inside f: a wall between f's two sides
-  across ///< four corners on f and centroid outside f: flat across a hole or notch, a passage
+  wall,  ///< four corners on facet f and centroid inside f (mostly on f: the phases that split
+         ///< flat cells on internal facets take these; the fill looks at each face)
+  across ///< four corners on f and centroid outside f: flat across a hole or notch
 };
 
 /// Which facets the vertices and faces of a tetrahedralization of P' lie on: the rule above,
