@@ -26,6 +26,7 @@ find_package(OpenCASCADE REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # pybind11, for the Python module the FreeCAD workbench uses, built for the interpreter FreeCAD
 # embeds (/usr/bin/python3): found here so that a missing package is reported at configure time.
 set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python that FreeCAD embeds")
@@ -56,7 +57,8 @@ target_link_libraries(collarmesh_plane_snap PUBLIC collarmesh_core)
 add_library(collarmesh_facet_triangulation STATIC importers/facet_triangulation.cpp
                                                   importers/describe.cpp)
 target_include_directories(collarmesh_facet_triangulation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
-target_link_libraries(collarmesh_facet_triangulation PUBLIC collarmesh_core PRIVATE CGAL::CGAL fmt::fmt)
+target_link_libraries(collarmesh_facet_triangulation PUBLIC collarmesh_core PRIVATE CGAL::CGAL fmt::fmt
+                                                                           Eigen3::Eigen)
 
 add_library(collarmesh_read_cad STATIC importers/cad_reader.cpp importers/ruled_strips.cpp)
 target_include_directories(collarmesh_read_cad PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)

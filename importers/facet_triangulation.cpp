@@ -7,6 +7,7 @@
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
+#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
 #include <cmath>
@@ -121,6 +122,28 @@ Point3 newell_normal(const std::vector<Point3>& loop) {
     n.z += (a.x - b.x) * (a.y + b.y);
   }
   return n;
+}
+
+Point3 flattest_normal(const std::vector<Point3>& loop) {
+  const Point3 newell = newell_normal(loop);
+  const double len = std::sqrt(newell.x * newell.x + newell.y * newell.y + newell.z * newell.z);
+  if (!(len > 0)) return {0, 0, 0};
+  const Point3 n0{newell.x / len, newell.y / len, newell.z / len};
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : loop)
+    c += Eigen::Vector3d(p.x, p.y, p.z);
+  c /= double(loop.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : loop) {
+    const Eigen::Vector3d d = Eigen::Vector3d(p.x, p.y, p.z) - c;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  if (eig.info() != Eigen::Success) return n0;
+  const Eigen::Vector3d v = eig.eigenvectors().col(0); // of the smallest eigenvalue
+  Point3 n1{v.x(), v.y(), v.z()};
+  if (n1.x * n0.x + n1.y * n0.y + n1.z * n0.z < 0) n1 = {-n1.x, -n1.y, -n1.z};
+  return planarity_deviation(loop, n1) < planarity_deviation(loop, n0) ? n1 : n0;
 }
 
 bool triangulate_polygon_3d(const std::vector<Point3>& loop,

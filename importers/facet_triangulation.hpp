@@ -56,6 +56,13 @@ double planarity_deviation(const std::vector<Point3>& pts, const Point3& normal)
 /// Newell's normal of a polygon (not normalised: its length is twice the area).
 Point3 newell_normal(const std::vector<Point3>& loop);
 
+/// The normal of the thinner of two slabs that hold a polygon's corners: normal to Newell's
+/// plane, or to the plane fitted to the corners by least squares; unit length, on the side of
+/// Newell's normal (zero if that is zero). Newell's normal weighs the corners by the area they
+/// span, so a polygon with a thin notch, planar but for 32-bit rounding, is tilted by the notch's
+/// rounding (cgal/mpi.off, polygon 44: 5.5e-5 from Newell's plane, 3.5e-6 from the fitted one).
+Point3 flattest_normal(const std::vector<Point3>& loop);
+
 /// Sum over facets of (1/3) c.A, the divergence theorem with each facet oriented by its normal:
 /// the enclosed volume when facets are oriented outward (surface meshes, CAD). Facets of a
 /// B-rep face between two solids are left out: the result is the volume of the union.

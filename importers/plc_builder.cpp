@@ -11,6 +11,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <tuple>
 #include <unordered_map>
 
 namespace collarmesh::importers {
@@ -219,7 +220,8 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     std::vector<WorkPolygon> pieces;
     if (!soup.is_plc && wp.loops.size() == 1 && wp.loops[0].size() > 3) {
       const std::vector<Point3> pts = corners_of(wp.loops[0], welded);
-      const double dev = planarity_deviation(pts, newell_normal(pts));
+      const double dev = planarity_deviation(pts, soup.single_precision ? flattest_normal(pts)
+                                                                        : newell_normal(pts));
       if (dev > rep.coplanar_tolerance_abs) {
         std::vector<std::array<std::size_t, 3>> tris;
         if (triangulate_polygon_3d(pts, tris)) {
@@ -240,7 +242,9 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         const std::vector<Point3> pts = corners_of(piece.loops[0], welded);
         const Point3 n = newell_normal(pts);
         const double len = norm(n);
-        if (len > 0) piece.normal = scaled(n, 1 / len);
+        // Noisy corners (single precision) lie closer to a fitted plane than to Newell's.
+        if (len > 0)
+          piece.normal = soup.single_precision ? flattest_normal(pts) : scaled(n, 1 / len);
         piece.mergeable =
             rep.merged_coplanar && piece.loops.size() == 1 && sp.hole_points.empty() && len > 0;
       }
@@ -455,17 +459,36 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       // leaves a large face beside them unflat too (cgal/pinion_small.off: each cap, 415
       // triangles, was split for six corners of its teeth's quads), and splitting the small ones
       // first frees the corner. The smallest facet not flat never waits, so each round splits one.
-      std::vector<std::size_t> smallest_unflat(welded.size(), SIZE_MAX);
+      // Polygons of one member wait by their corner counts, then their spreads (the least flat
+      // first), then their order, so that of the unflat polygons around a corner one splits per
+      // round: on cgal/mpi.off eleven were split at once, where each split frees corners of the
+      // others, and the split of polygon 44 into triangles made a needle of 0.0046 degrees.
+      std::vector<double> spread(groups.size(), 0);
+      for (std::size_t g = 0; g < groups.size(); ++g)
+        if (!is_flat[g]) {
+          double lo = HUGE_VAL, hi = -HUGE_VAL;
+          corners(groups[g], [&](PointId v) {
+            lo = std::min(lo, dot(groups[g].normal, welded[v]));
+            hi = std::max(hi, dot(groups[g].normal, welded[v]));
+          });
+          spread[g] = hi - lo;
+        }
+      using Key = std::tuple<std::size_t, std::size_t, double, std::size_t>;
+      auto key = [&](std::size_t g) {
+        return Key{groups[g].members.size(), work[groups[g].members[0]].loops[0].size(), -spread[g],
+                   g};
+      };
+      const Key none{SIZE_MAX, SIZE_MAX, 0, SIZE_MAX};
+      std::vector<Key> smallest_unflat(welded.size(), none);
       for (std::size_t g = 0; g < groups.size(); ++g)
         if (!is_flat[g])
-          corners(groups[g], [&](PointId v) {
-            smallest_unflat[v] = std::min(smallest_unflat[v], groups[g].members.size());
-          });
+          corners(groups[g],
+                  [&](PointId v) { smallest_unflat[v] = std::min(smallest_unflat[v], key(g)); });
       std::vector<char> waits(groups.size(), 0);
       for (std::size_t g = 0; g < groups.size(); ++g)
         if (!is_flat[g])
           corners(groups[g], [&](PointId v) {
-            if (smallest_unflat[v] < groups[g].members.size()) waits[g] = 1;
+            if (smallest_unflat[v] < key(g)) waits[g] = 1;
           });
       welded = original; // the split ones are merged again from the data as read
       std::vector<Group> next;

@@ -366,3 +366,41 @@ TEST(PlcBuilder, FloatQuadsThatCannotBeMadeFlatAreSplit) {
             importers::kDefaultCoplanarTolerance * r.diagonal);
   EXPECT_LE(r.max_flatten_move, 2 * r.coplanar_tolerance_abs);
 }
+
+// Polygon 44 of cgal/mpi.off: a face with a notch 0.019 wide and 16 long, planar but for 32-bit
+// rounding. Newell's normal weighs its corners by area, and the notch tilts it: 1.6e-5 from that
+// plane, 3.4e-6 from the one fitted by least squares.
+TEST(PlcBuilder, FittedPlaneOfAFloatPolygonWithAThinNotchIsTheFlattest) {
+  const std::vector<Point3> corners = {
+      {6.0048f, 6.0048f, 6.0048f},     {6.02406f, 6.02406f, -10.008f},
+      {6.02406f, 6.00478f, -10.008f},  {6.00601f, 6.0048f, 5.004f},
+      {6.01162f, 2.00387f, 0.336254f}, {6.00721f, 2.0024f, 4.00641f},
+      {6.00721f, 4.00481f, 4.00481f}};
+  const Point3 newell = importers::newell_normal(corners);
+  const Point3 fitted = importers::flattest_normal(corners);
+  EXPECT_GT(importers::planarity_deviation(corners, newell), 1.5e-5);
+  EXPECT_LT(importers::planarity_deviation(corners, fitted), 3.5e-6);
+  EXPECT_NEAR(geom::norm(fitted), 1, 1e-15);
+  EXPECT_GT(geom::dot(fitted, newell), 0); // on Newell's side
+  // A planar polygon: Newell's plane is exact, and kept.
+  const std::vector<Point3> square = {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  EXPECT_EQ(importers::flattest_normal(square).z, 1);
+}
+
+// On cgal/mpi.off, point 18 lies on four faces that are not triangles, whose planes do not meet
+// in one point, so some must be split. Split all at once (eleven), face 44 fell into triangles,
+// and since corner 83 lies on the line from 86 to 26, every triangulation of it has a needle of
+// 0.0046 degrees at 18. Split one per corner and round, flattest planes first, four are, and
+// 44 is not: what is left at 18 is the angle of the input's faces 44 and 48, 0.0099 degrees.
+TEST(PlcBuilder, MpiSplitsFewFacesAndNoNeedle) {
+  COLLARMESH_CORPUS_OR_SKIP(probe, "cgal/mpi.off");
+  const auto a = analyze(importers::read_any(corpus("cgal/mpi.off")));
+  ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  EXPECT_EQ(a.built.report.non_planar_polygons_split, 0u);
+  EXPECT_LE(a.built.report.facets_split_not_flat, 4u);
+  std::size_t from_44 = 0;
+  for (const auto& f : a.plc().facets)
+    from_44 += std::count(f.input_polygons.begin(), f.input_polygons.end(), 44u);
+  EXPECT_EQ(from_44, 1u);
+  EXPECT_GT(a.angles.theta_star_deg(), 0.0098);
+}
