@@ -107,7 +107,9 @@ target_include_directories(collarmesh_refine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 target_link_libraries(collarmesh_refine PUBLIC collarmesh_collar collarmesh_domain PRIVATE CGAL::CGAL)
 
 add_library(collarmesh_exporters STATIC exporters/poly_writer.cpp exporters/vtu_writer.cpp
-                                       exporters/tet_mesh_writer.cpp)
+                                       exporters/tet_mesh_writer.cpp exporters/text_file.cpp
+                                       exporters/second_order.cpp exporters/gmsh_writer.cpp
+                                       exporters/abaqus_writer.cpp)
 target_include_directories(collarmesh_exporters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/exporters)
 target_link_libraries(collarmesh_exporters PUBLIC collarmesh_core PRIVATE fmt::fmt)
 

@@ -175,8 +175,14 @@ int main(int argc, char** argv) {
                    std::string("Input: ") + collarmesh::importers::known_extensions())
       ->required();
   mesh->add_option("-o,--output", mo.output,
-                   "The mesh: .mesh (Medit), .node (TetGen .node/.ele/.face), .vtu (ParaView)")
+                   "The mesh: .mesh (Medit), .node (TetGen .node/.ele/.face), .vtu (ParaView), "
+                   ".msh (Gmsh 4.1), .inp (Abaqus, CalculiX)")
       ->required();
+  mesh->add_option("--order", mo.order,
+                   "Element order: 1 (4-node tetrahedra) or 2 (10-node, midside nodes at the "
+                   "edges' midpoints; for .inp, .msh and .vtu)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 2));
   mesh->add_flag("--json", json, "Print the full report as one JSON object");
   mesh->add_flag("--verify", mo.verify,
                  "Check the mesh as `collarmesh verify` does (exit 6 if not Delaunay or not "

@@ -66,6 +66,12 @@ int mesh_command(MeshOptions options, bool as_json) {
   const std::string warning = mu_warning(options.groom.params);
   if (!warning.empty()) fmt::print(stderr, "collarmesh: warning: {}\n", warning);
   const bool progress = options.groom.progress;
+  try {
+    exporters::check_mesh_type(options.output, options.order);
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "collarmesh: error: {}\n", e.what());
+    return static_cast<int>(ExitCode::usage);
+  }
   GroomResult g;
   try {
     g = run_groom(options.groom);
@@ -141,7 +147,13 @@ int mesh_command(MeshOptions options, bool as_json) {
         st.domain.components, options.output));
   }
   mesh.file = options.output;
-  exporters::write_tet_mesh(mesh, options.output);
+  // Markers of facets from a B-rep face are named after it, as FreeCAD names faces.
+  for (const auto& f : c.groomed.plc.facets)
+    if (f.source >= 0 && std::size_t(f.source) < c.groomed.plc.sources.size() &&
+        c.groomed.plc.sources[std::size_t(f.source)].kind == SourceKind::brep_face)
+      mesh.marker_names[f.marker] =
+          fmt::format("Face{}", c.groomed.plc.sources[std::size_t(f.source)].id);
+  exporters::write_tet_mesh(mesh, options.output, options.order);
   const double seconds = since(t0);
 
   // Quality of what was written, and where the poor tetrahedra are.

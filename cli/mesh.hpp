@@ -16,7 +16,8 @@ namespace collarmesh::cli {
 
 struct MeshOptions {
   GroomOptions groom; ///< input, parameters (mu among them), groom vertex guard, progress
-  std::string output; ///< .mesh, .node (with .ele, .face), .vtu
+  std::string output; ///< .mesh, .node (with .ele, .face), .vtu, .msh, .inp
+  int order = 1;      ///< element order of the file: 1, or 2 (10-node tetrahedra)
   RefineOptions refine;
   bool verify = false; ///< check the result as `collarmesh verify` does
 };

@@ -1,6 +1,8 @@
 // Exporters: the tetrahedral mesh writers (see tet_mesh_writer.hpp).
 #include "tet_mesh_writer.hpp"
 
+#include "second_order.hpp"
+#include "text_file.hpp"
 #include "vtu_writer.hpp"
 
 #include <fmt/format.h>
@@ -14,30 +16,6 @@
 namespace collarmesh::exporters {
 
 namespace {
-
-// A file opened for writing, closed (and checked) by close(); the destructor only closes.
-class Out {
-public:
-  explicit Out(const std::string& path) : path_(path), f_(std::fopen(path.c_str(), "w")) {
-    if (!f_) throw std::runtime_error(fmt::format("cannot write {}", path));
-  }
-  ~Out() {
-    if (f_) std::fclose(f_);
-  }
-  Out(const Out&) = delete;
-  Out& operator=(const Out&) = delete;
-  std::FILE* get() const { return f_; }
-  void close() {
-    const bool ok = std::ferror(f_) == 0;
-    const bool closed = std::fclose(f_) == 0;
-    f_ = nullptr;
-    if (!ok || !closed) throw std::runtime_error(fmt::format("error writing {}", path_));
-  }
-
-private:
-  std::string path_;
-  std::FILE* f_;
-};
 
 std::string stem_of(const std::string& path) {
   const auto slash = path.find_last_of('/');
@@ -57,7 +35,7 @@ std::string extension_of(const std::string& path) {
 } // namespace
 
 void write_medit_mesh(const TetMesh& m, const std::string& path) {
-  Out out(path);
+  TextFile out(path);
   std::FILE* f = out.get();
   fmt::print(f, "MeshVersionFormatted 2\nDimension 3\n\nVertices\n{}\n", m.points.size());
   for (const auto& p : m.points)
@@ -79,7 +57,7 @@ void write_medit_mesh(const TetMesh& m, const std::string& path) {
 void write_tetgen_mesh(const TetMesh& m, const std::string& path) {
   const std::string stem = stem_of(path);
   {
-    Out out(stem + ".node");
+    TextFile out(stem + ".node");
     fmt::print(out.get(), "# written by collarmesh\n{} 3 0 0\n", m.points.size());
     for (std::size_t i = 0; i < m.points.size(); ++i)
       fmt::print(out.get(), "{} {:.17g} {:.17g} {:.17g}\n", i, m.points[i].x, m.points[i].y,
@@ -87,7 +65,7 @@ void write_tetgen_mesh(const TetMesh& m, const std::string& path) {
     out.close();
   }
   {
-    Out out(stem + ".ele");
+    TextFile out(stem + ".ele");
     const bool regions = !m.tet_region.empty();
     fmt::print(out.get(), "{} 4 {}\n", m.tets.size(), regions ? 1 : 0);
     for (std::size_t t = 0; t < m.tets.size(); ++t) {
@@ -99,7 +77,7 @@ void write_tetgen_mesh(const TetMesh& m, const std::string& path) {
     out.close();
   }
   if (!m.triangles.empty()) {
-    Out out(stem + ".face");
+    TextFile out(stem + ".face");
     const bool markers = !m.triangle_marker.empty();
     fmt::print(out.get(), "{} {}\n", m.triangles.size(), markers ? 1 : 0);
     for (std::size_t t = 0; t < m.triangles.size(); ++t) {
@@ -112,32 +90,62 @@ void write_tetgen_mesh(const TetMesh& m, const std::string& path) {
   }
 }
 
-void write_vtu_mesh(const TetMesh& m, const std::string& path) {
+void write_vtu_mesh(const TetMesh& m, const std::string& path, int order) {
+  const bool quadratic = order == 2;
+  const QuadraticMesh q = quadratic ? second_order(m) : QuadraticMesh{};
   VtuGrid g;
-  g.points = m.points;
-  std::vector<std::int64_t> region;
+  g.points = quadratic ? q.points : m.points;
+  std::vector<std::int64_t> region, marker;
   std::vector<double> ratio;
   for (std::size_t t = 0; t < m.tets.size(); ++t) {
     const auto& c = m.tets[t];
-    g.cells.push_back({VtkCell::tetra, {c[0], c[1], c[2], c[3]}});
+    if (quadratic)
+      g.cells.push_back({VtkCell::quadratic_tetra, {q.tets[t].begin(), q.tets[t].end()}});
+    else
+      g.cells.push_back({VtkCell::tetra, {c[0], c[1], c[2], c[3]}});
     region.push_back(m.tet_region.empty() ? 0 : m.tet_region[t]);
+    marker.push_back(-1);
     const double r =
         radius_edge_ratio(m.points[c[0]], m.points[c[1]], m.points[c[2]], m.points[c[3]]);
     ratio.push_back(std::isfinite(r) ? r : -1); // -1: a flat tetrahedron
   }
-  g.cell_data = {{"region", region}};
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    const auto& c = m.triangles[t];
+    if (quadratic)
+      g.cells.push_back(
+          {VtkCell::quadratic_triangle, {q.triangles[t].begin(), q.triangles[t].end()}});
+    else
+      g.cells.push_back({VtkCell::triangle, {c[0], c[1], c[2]}});
+    region.push_back(-1);
+    marker.push_back(m.triangle_marker.empty() ? 0 : m.triangle_marker[t]);
+    ratio.push_back(-1);
+  }
+  g.cell_data = {{"region", region}, {"facet_marker", marker}};
   g.cell_reals = {{"radius_edge", ratio}};
   write_vtu(g, path);
 }
 
-void write_tet_mesh(const TetMesh& mesh, const std::string& path) {
+void check_mesh_type(const std::string& path, int order) {
+  const std::string e = extension_of(path);
+  if (e != "mesh" && e != "node" && e != "ele" && e != "vtu" && e != "msh" && e != "inp")
+    throw std::invalid_argument(fmt::format("{}: unknown mesh type '.{}'; collarmesh writes .mesh, "
+                                            ".node (with .ele, .face), .vtu, .msh, .inp",
+                                            path, e));
+  if (order != 1 && order != 2)
+    throw std::invalid_argument(fmt::format("{}: element order {} (1 or 2)", path, order));
+  if (order == 2 && e != "vtu" && e != "msh" && e != "inp")
+    throw std::invalid_argument(fmt::format(
+        "{}: second-order tetrahedra are written to .inp, .msh and .vtu, not '.{}'", path, e));
+}
+
+void write_tet_mesh(const TetMesh& mesh, const std::string& path, int order) {
+  check_mesh_type(path, order);
   const std::string e = extension_of(path);
   if (e == "mesh") return write_medit_mesh(mesh, path);
   if (e == "node" || e == "ele") return write_tetgen_mesh(mesh, path);
-  if (e == "vtu") return write_vtu_mesh(mesh, path);
-  throw std::invalid_argument(fmt::format(
-      "{}: unknown mesh type '.{}'; collarmesh writes .mesh, .node (with .ele, .face), .vtu", path,
-      e));
+  if (e == "vtu") return write_vtu_mesh(mesh, path, order);
+  if (e == "msh") return write_gmsh_msh(mesh, path, order);
+  return write_abaqus_inp(mesh, path, order);
 }
 
 } // namespace collarmesh::exporters

@@ -12,7 +12,14 @@
 namespace collarmesh::exporters {
 
 /// VTK cell types used here.
-enum class VtkCell : std::uint8_t { line = 3, poly_line = 4, triangle = 5, tetra = 10 };
+enum class VtkCell : std::uint8_t {
+  line = 3,
+  poly_line = 4,
+  triangle = 5,
+  tetra = 10,
+  quadratic_triangle = 22,
+  quadratic_tetra = 24
+};
 
 struct VtuGrid {
   std::vector<Point3> points;

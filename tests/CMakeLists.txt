@@ -53,7 +53,7 @@ collarmesh_unit_test(test_collar collarmesh_collar collarmesh_importers)
 collarmesh_unit_test(test_encroach collarmesh_refine)
 collarmesh_unit_test(test_domain collarmesh_domain collarmesh_groom collarmesh_importers)
 collarmesh_unit_test(test_refine collarmesh_refine collarmesh_importers)
-collarmesh_unit_test(test_export_mesh collarmesh_exporters collarmesh_importers)
+collarmesh_unit_test(test_export_mesh collarmesh_exporters collarmesh_importers fmt::fmt)
 add_test(NAME e2e_mesh_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/mesh_cli.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_mesh)
@@ -61,6 +61,11 @@ add_test(NAME e2e_verify_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/verify_cli.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_verify)
 set_tests_properties(e2e_verify_cli PROPERTIES SKIP_RETURN_CODE 77)
+# The FEM formats read by meshio, gmsh and CalculiX.
+add_test(NAME e2e_exporters_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/exporters_cli.sh $<TARGET_FILE:collarmesh>
+          ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_exporters)
+set_tests_properties(e2e_exporters_cli PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME e2e_groom_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/groom_cli.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_groom)

@@ -1,12 +1,18 @@
 // Tests of the tetrahedral mesh writers: Medit .mesh and TetGen .node/.ele/.face read back by
 // collarmesh's own readers give the same mesh, bit for bit; the .vtu holds every tetrahedron
-// with its region and radius-edge ratio.
+// with its region and radius-edge ratio; .msh and .inp name regions and facet markers; the
+// 10-node tetrahedra share their midside nodes. (meshio, gmsh and ccx read them in
+// tests/e2e/test_exporters_cli.sh.)
 #include "readers.hpp"
+#include "second_order.hpp"
 #include "test_support.hpp"
 #include "tet_mesh_writer.hpp"
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -61,8 +67,10 @@ TEST(ExportMesh, VtuHoldsTetrahedraRegionsAndRatios) {
   const std::string path = test::scratch_dir() + "/m.vtu";
   exporters::write_tet_mesh(m, path);
   const std::string s = slurp(path);
-  EXPECT_NE(s.find("NumberOfPoints=\"5\" NumberOfCells=\"2\""), std::string::npos);
+  // Two tetrahedra, then the two listed triangles.
+  EXPECT_NE(s.find("NumberOfPoints=\"5\" NumberOfCells=\"4\""), std::string::npos);
   EXPECT_NE(s.find("Name=\"region\""), std::string::npos);
+  EXPECT_NE(s.find("Name=\"facet_marker\""), std::string::npos);
   EXPECT_NE(s.find("Name=\"radius_edge\""), std::string::npos);
   EXPECT_NE(s.find("\n-2\n"), std::string::npos); // the second region
 }
@@ -72,4 +80,90 @@ TEST(ExportMesh, UnknownTypeAndUnwritablePathAreErrors) {
                std::invalid_argument);
   EXPECT_THROW(exporters::write_tet_mesh(bipyramid(), "/nonexistent-dir/m.mesh"),
                std::runtime_error);
+}
+
+TEST(ExportMesh, SecondOrderSharesMidsideNodes) {
+  const TetMesh m = bipyramid();
+  const exporters::QuadraticMesh q = exporters::second_order(m);
+  // 6 + 6 edges, 3 of them on the shared face (2, 3, 4): 9 midside nodes.
+  ASSERT_EQ(q.points.size(), 5u + 9u);
+  ASSERT_EQ(q.tets.size(), 2u);
+  for (const auto& t : q.tets)
+    for (std::size_t k = 0; k < exporters::kTetEdges.size(); ++k) {
+      const Point3 &a = q.points[t[std::size_t(exporters::kTetEdges[k][0])]],
+                   &b = q.points[t[std::size_t(exporters::kTetEdges[k][1])]],
+                   &c = q.points[t[4 + k]];
+      EXPECT_EQ(c.x, (a.x + b.x) / 2);
+      EXPECT_EQ(c.y, (a.y + b.y) / 2);
+      EXPECT_EQ(c.z, (a.z + b.z) / 2);
+    }
+  // Edge (2, 3) is (1, 2) of the first tetrahedron and (1, 3) of the second: one node.
+  EXPECT_EQ(q.tets[0][5], q.tets[1][8]);
+  // The triangle (0, 2, 3) takes the first tetrahedron's nodes of its edges.
+  EXPECT_EQ(q.triangles[0][3], q.tets[0][4]); // (0, 2): the tet's (0, 1)
+  EXPECT_EQ(q.triangles[0][4], q.tets[0][5]); // (2, 3): the tet's (1, 2)
+  EXPECT_EQ(q.triangles[0][5], q.tets[0][6]); // (3, 0): the tet's (2, 0)
+}
+
+TEST(ExportMesh, GmshNamesRegionsAndMarkers) {
+  TetMesh m = bipyramid();
+  m.marker_names[11] = "Face3";
+  for (int order : {1, 2}) {
+    const std::string path = test::scratch_dir() + "/m.msh";
+    exporters::write_tet_mesh(m, path, order);
+    const std::string s = slurp(path);
+    EXPECT_EQ(s.rfind("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n", 0), 0u);
+    // Regions sorted (-2, 7), then markers (11, 12), each a physical group of its entity.
+    EXPECT_NE(s.find("$PhysicalNames\n4\n3 1 \"Region-2\"\n3 2 \"Region7\"\n2 1 \"Face3\"\n"
+                     "2 2 \"Marker12\"\n"),
+              std::string::npos);
+    EXPECT_NE(s.find("$Entities\n0 0 2 2\n"), std::string::npos);
+    const std::size_t nodes = order == 1 ? 5 : 14;
+    EXPECT_NE(s.find(fmt::format("$Nodes\n1 {} 1 {}\n3 1 0 {}\n", nodes, nodes, nodes)),
+              std::string::npos);
+    EXPECT_NE(s.find("$Elements\n4 4 1 4\n"), std::string::npos);
+    if (order == 1) {
+      EXPECT_NE(s.find("3 1 4 1\n2 2 3 5 4\n"), std::string::npos); // region -2: tet 2
+      EXPECT_NE(s.find("2 1 2 1\n3 1 3 4\n"), std::string::npos);   // marker 11: triangle 3
+    } else {
+      EXPECT_NE(s.find("3 1 11 1\n"), std::string::npos);
+      EXPECT_NE(s.find("2 1 9 1\n"), std::string::npos);
+    }
+  }
+}
+
+TEST(ExportMesh, AbaqusHasElementSetsNodeSetsAndSurfaces) {
+  TetMesh m = bipyramid();
+  m.marker_names[11] = "Face3";
+  const std::string path = test::scratch_dir() + "/m.inp";
+  exporters::write_tet_mesh(m, path);
+  std::string s = slurp(path);
+  EXPECT_NE(s.find("*NODE, NSET=NALL\n1, 0.10000000000000001, 0.20000000000000001, "
+                   "0.33333333333333331\n"),
+            std::string::npos);
+  EXPECT_NE(s.find("*ELEMENT, TYPE=C3D4, ELSET=Region-2\n2, 2, 3, 5, 4\n"), std::string::npos);
+  EXPECT_NE(s.find("*ELEMENT, TYPE=C3D4, ELSET=Region7\n1, 1, 3, 4, 5\n"), std::string::npos);
+  EXPECT_NE(s.find("*ELSET, ELSET=EALL, GENERATE\n1, 2, 1\n"), std::string::npos);
+  // Triangle (0, 2, 3) is face S1 (corners 1-2-3) of element 1; (1, 3, 4) is S4 (3-4-1) of 2.
+  EXPECT_NE(s.find("*NSET, NSET=Face3\n1, 3, 4,\n*SURFACE, NAME=Face3_S, TYPE=ELEMENT\n1, S1\n"),
+            std::string::npos);
+  EXPECT_NE(s.find("*NSET, NSET=Marker12\n2, 4, 5,\n*SURFACE, NAME=Marker12_S, "
+                   "TYPE=ELEMENT\n2, S4\n"),
+            std::string::npos);
+  exporters::write_tet_mesh(m, path, 2);
+  s = slurp(path);
+  EXPECT_NE(s.find("*ELEMENT, TYPE=C3D10, ELSET=Region7\n1, 1, 3, 4, 5, "), std::string::npos);
+  // The triangle's node set has its midside nodes too.
+  const auto nset = s.find("*NSET, NSET=Face3\n");
+  ASSERT_NE(nset, std::string::npos);
+  EXPECT_EQ(std::count(s.begin() + long(nset) + 18, s.begin() + long(s.find('*', nset + 1)), ','),
+            6);
+}
+
+TEST(ExportMesh, SecondOrderOnlyWhereTheFormatHasIt) {
+  for (const char* name : {"/m.mesh", "/m.node"})
+    EXPECT_THROW(exporters::write_tet_mesh(bipyramid(), test::scratch_dir() + name, 2),
+                 std::invalid_argument);
+  EXPECT_THROW(exporters::check_mesh_type("m.vtu", 3), std::invalid_argument);
+  EXPECT_NO_THROW(exporters::check_mesh_type("m.INP", 2));
 }

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,9 @@ struct TetMesh {
   /// Boundary (and interface) triangles the file lists, with their markers; may be empty.
   std::vector<std::array<std::uint32_t, 3>> triangles;
   std::vector<std::int32_t> triangle_marker; ///< one per triangle, or empty
+  /// The name of a facet marker where the input gives one: its B-rep face ("Face8"), for the
+  /// node and surface sets of FEM formats.
+  std::map<std::int32_t, std::string> marker_names;
 };
 
 } // namespace collarmesh

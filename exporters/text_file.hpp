@@ -1,0 +1,40 @@
+// Exporters: what the text writers share: a file opened for writing and checked when closed,
+// the names of regions and facet markers in FEM formats, and the element face of a triangle.
+#pragma once
+
+#include "collarmesh/tet_mesh.hpp"
+
+#include <array>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace collarmesh::exporters {
+
+/// A file opened for writing, closed (and checked) by close(); the destructor only closes.
+class TextFile {
+public:
+  explicit TextFile(const std::string& path);
+  ~TextFile();
+  TextFile(const TextFile&) = delete;
+  TextFile& operator=(const TextFile&) = delete;
+  std::FILE* get() const { return f_; }
+  /// Throws std::runtime_error naming the file if anything written was lost.
+  void close();
+
+private:
+  std::string path_;
+  std::FILE* f_;
+};
+
+/// The name of region `region` in a FEM file: "Region<id>".
+std::string region_name(std::int32_t region);
+/// The name of facet marker `marker`: the mesh's (its B-rep face, "Face8"), else "Marker<m>".
+std::string marker_name(const TetMesh& mesh, std::int32_t marker);
+
+/// For each of mesh.triangles, a tetrahedron of the mesh that has it as a face and which corner
+/// of that tetrahedron is off it ({tet, corner}); {-1, -1} for a triangle no tetrahedron has.
+std::vector<std::array<std::int64_t, 2>> triangle_tets(const TetMesh& mesh);
+
+} // namespace collarmesh::exporters
