@@ -61,26 +61,22 @@ void write_gmsh_msh(const TetMesh& m, const std::string& path, int order) {
   fmt::print(f, "$EndPhysicalNames\n");
 
   fmt::print(f, "$Entities\n0 0 {} {}\n", markers.size(), regions.size());
-  tag = 0;
-  for (const auto& s : markers) {
-    Box b;
-    for (auto t : s.second)
-      for (auto v : m.triangles[t])
-        b.add(m.points[v]);
-    ++tag;
-    fmt::print(f, "{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 1 {} 0\n", tag, b.lo[0],
-               b.lo[1], b.lo[2], b.hi[0], b.hi[1], b.hi[2], tag);
-  }
-  tag = 0;
-  for (const auto& r : regions) {
-    Box b;
-    for (auto t : r.second)
-      for (auto v : m.tets[t])
-        b.add(m.points[v]);
-    ++tag;
-    fmt::print(f, "{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 1 {} 0\n", tag, b.lo[0],
-               b.lo[1], b.lo[2], b.hi[0], b.hi[1], b.hi[2], tag);
-  }
+  // Each entity: its tag, its box, its one physical group (of the same tag), no boundary.
+  auto entities = [&](const std::map<std::int32_t, std::vector<std::size_t>>& groups,
+                      const auto& corners_of) {
+    int tag = 0;
+    for (const auto& group : groups) {
+      Box b;
+      for (auto e : group.second)
+        for (auto v : corners_of(e))
+          b.add(m.points[v]);
+      ++tag;
+      fmt::print(f, "{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} 1 {} 0\n", tag, b.lo[0],
+                 b.lo[1], b.lo[2], b.hi[0], b.hi[1], b.hi[2], tag);
+    }
+  };
+  entities(markers, [&](std::size_t t) { return m.triangles[t]; });
+  entities(regions, [&](std::size_t t) { return m.tets[t]; });
   fmt::print(f, "$EndEntities\n");
 
   // Nodes, all in one block on the first volume (tags 1..n, in the mesh's order).

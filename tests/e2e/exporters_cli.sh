@@ -10,8 +10,9 @@
 # Exit 77 (skipped) if meshio, gmsh or ccx is missing.
 set -u
 cm=$1; data=$2; work=$3
+here=$(cd "$(dirname "$0")" && pwd)
 mkdir -p "$work"; cd "$work" || exit 1
-source "$(dirname "$0")/lib.sh"
+source "$here/lib.sh"
 for tool in gmsh ccx; do
   command -v $tool > /dev/null || { echo "skipped: $tool is not installed"; exit 77; }
 done
