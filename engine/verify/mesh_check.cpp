@@ -193,14 +193,14 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
                       const std::vector<std::vector<std::array<PointId, 3>>>& tri,
                       const TetMesh& mesh, double tol, double max_error, ConformityVerdict& v) {
   const auto& P = mesh.points;
-  // The mesh's faces, each once with the (one or two) tetrahedra on it, and its edges.
+  // The mesh's faces, each once with the (one or two) tetrahedra on it, and its edges: one pass
+  // each, every array reserved to its size, so that the peak is the larger pass, not their sum
+  // (the check's memory was the verdict's limit: 22.6 GB on 40 million tetrahedra).
   std::vector<std::array<std::uint32_t, 3>> faces;
   std::vector<std::array<std::uint32_t, 2>> face_tets;
-  std::vector<std::array<std::uint32_t, 2>> edges;
   {
     std::vector<std::pair<std::array<std::uint32_t, 3>, std::uint32_t>> all;
     all.reserve(4 * mesh.tets.size());
-    edges.reserve(6 * mesh.tets.size());
     for (std::uint32_t i = 0; i < mesh.tets.size(); ++i) {
       const auto& t = mesh.tets[i];
       for (int k = 0; k < 4; ++k) {
@@ -208,11 +208,13 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
         std::sort(f.begin(), f.end());
         all.push_back({f, i});
       }
-      for (int a = 0; a < 4; ++a)
-        for (int b = a + 1; b < 4; ++b)
-          edges.push_back({std::min(t[a], t[b]), std::max(t[a], t[b])});
     }
     std::sort(all.begin(), all.end());
+    std::size_t unique = 0;
+    for (std::size_t i = 0; i < all.size(); ++i)
+      unique += i == 0 || all[i].first != all[i - 1].first;
+    faces.reserve(unique);
+    face_tets.reserve(unique);
     for (std::size_t i = 0; i < all.size(); ++i) {
       if (!faces.empty() && faces.back() == all[i].first) {
         face_tets.back()[1] = all[i].second;
@@ -222,8 +224,15 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
       face_tets.push_back({all[i].second, no_tet});
     }
   }
+  std::vector<std::array<std::uint32_t, 2>> edges;
+  edges.reserve(6 * mesh.tets.size());
+  for (const auto& t : mesh.tets)
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b)
+        edges.push_back({std::min(t[a], t[b]), std::max(t[a], t[b])});
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  edges.shrink_to_fit();
 
   // Facets: covered area against the area of their triangulation.
   v.facets = plc.facets.size();
@@ -256,6 +265,7 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
     }
     facet_boxes.emplace_back(b, f);
   }
+  face_boxes.reserve(faces.size());
   for (std::uint32_t i = 0; i < faces.size(); ++i)
     face_boxes.emplace_back(bbox_of({P[faces[i][0]], P[faces[i][1]], P[faces[i][2]]}, tol), i);
   auto on_facet = [&](const Box& face_box, const Box& facet_box) {
