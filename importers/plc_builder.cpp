@@ -444,6 +444,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       rep.flatten_refused = snap.refused;
       // Flat as the validation measures it: half the slab along the normal that holds them.
       std::vector<char> is_flat(groups.size(), 1);
+      std::vector<double> spread(groups.size(), 0);
       for (std::size_t g = 0; g < groups.size(); ++g) {
         if (!needs_plane(groups[g])) continue;
         double lo = HUGE_VAL, hi = -HUGE_VAL;
@@ -451,7 +452,8 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
           lo = std::min(lo, dot(groups[g].normal, welded[v]));
           hi = std::max(hi, dot(groups[g].normal, welded[v]));
         });
-        is_flat[g] = !(hi - lo > 2 * flat);
+        spread[g] = hi - lo;
+        is_flat[g] = !(spread[g] > 2 * flat);
       }
       if (std::all_of(is_flat.begin(), is_flat.end(), [](char f) { return f; })) break;
       // A facet that is not flat waits while a smaller one that is not flat shares a corner with
@@ -463,16 +465,6 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       // first), then their order, so that of the unflat polygons around a corner one splits per
       // round: on cgal/mpi.off eleven were split at once, where each split frees corners of the
       // others, and the split of polygon 44 into triangles made a needle of 0.0046 degrees.
-      std::vector<double> spread(groups.size(), 0);
-      for (std::size_t g = 0; g < groups.size(); ++g)
-        if (!is_flat[g]) {
-          double lo = HUGE_VAL, hi = -HUGE_VAL;
-          corners(groups[g], [&](PointId v) {
-            lo = std::min(lo, dot(groups[g].normal, welded[v]));
-            hi = std::max(hi, dot(groups[g].normal, welded[v]));
-          });
-          spread[g] = hi - lo;
-        }
       using Key = std::tuple<std::size_t, std::size_t, double, std::size_t>;
       auto key = [&](std::size_t g) {
         return Key{groups[g].members.size(), work[groups[g].members[0]].loops[0].size(), -spread[g],
