@@ -43,9 +43,7 @@ void write_abaqus_inp(const TetMesh& m, const std::string& path, int order) {
   for (std::size_t i = 0; i < points.size(); ++i)
     fmt::print(f, "{}, {:.17g}, {:.17g}, {:.17g}\n", i + 1, points[i].x, points[i].y, points[i].z);
 
-  std::map<std::int32_t, std::vector<std::size_t>> regions;
-  for (std::size_t t = 0; t < m.tets.size(); ++t)
-    regions[m.tet_region.empty() ? 0 : m.tet_region[t]].push_back(t);
+  const Groups regions = tets_by_region(m);
   for (const auto& [region, tets] : regions) {
     fmt::print(f, "*ELEMENT, TYPE={}, ELSET={}\n", quadratic ? "C3D10" : "C3D4",
                region_name(region));
@@ -62,9 +60,7 @@ void write_abaqus_inp(const TetMesh& m, const std::string& path, int order) {
   }
   if (!m.tets.empty()) fmt::print(f, "*ELSET, ELSET=EALL, GENERATE\n1, {}, 1\n", m.tets.size());
 
-  std::map<std::int32_t, std::vector<std::size_t>> markers;
-  for (std::size_t t = 0; t < m.triangles.size(); ++t)
-    markers[m.triangle_marker.empty() ? 0 : m.triangle_marker[t]].push_back(t);
+  const Groups markers = triangles_by_marker(m);
   const auto owner = triangle_tets(m);
   for (const auto& [marker, tris] : markers) {
     const std::string name = marker_name(m, marker);

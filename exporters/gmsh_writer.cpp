@@ -42,11 +42,8 @@ void write_gmsh_msh(const TetMesh& m, const std::string& path, int order) {
   };
 
   // Entities: one volume per region, one surface per marker, tags from 1 in sorted order.
-  std::map<std::int32_t, std::vector<std::size_t>> regions, markers;
-  for (std::size_t t = 0; t < m.tets.size(); ++t)
-    regions[m.tet_region.empty() ? 0 : m.tet_region[t]].push_back(t);
-  for (std::size_t t = 0; t < m.triangles.size(); ++t)
-    markers[m.triangle_marker.empty() ? 0 : m.triangle_marker[t]].push_back(t);
+  const Groups regions = tets_by_region(m);
+  const Groups markers = triangles_by_marker(m);
 
   TextFile out(path);
   std::FILE* f = out.get();
@@ -62,8 +59,7 @@ void write_gmsh_msh(const TetMesh& m, const std::string& path, int order) {
 
   fmt::print(f, "$Entities\n0 0 {} {}\n", markers.size(), regions.size());
   // Each entity: its tag, its box, its one physical group (of the same tag), no boundary.
-  auto entities = [&](const std::map<std::int32_t, std::vector<std::size_t>>& groups,
-                      const auto& corners_of) {
+  auto entities = [&](const Groups& groups, const auto& corners_of) {
     int tag = 0;
     for (const auto& group : groups) {
       Box b;

@@ -33,6 +33,20 @@ std::string marker_name(const TetMesh& mesh, std::int32_t marker) {
   return it != mesh.marker_names.end() ? it->second : fmt::format("Marker{}", marker);
 }
 
+Groups tets_by_region(const TetMesh& m) {
+  Groups g;
+  for (std::size_t t = 0; t < m.tets.size(); ++t)
+    g[m.tet_region.empty() ? 0 : m.tet_region[t]].push_back(t);
+  return g;
+}
+
+Groups triangles_by_marker(const TetMesh& m) {
+  Groups g;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    g[m.triangle_marker.empty() ? 0 : m.triangle_marker[t]].push_back(t);
+  return g;
+}
+
 std::vector<std::array<std::int64_t, 2>> triangle_tets(const TetMesh& m) {
   struct Hash {
     std::size_t operator()(const std::array<std::uint32_t, 3>& k) const {

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,12 @@ private:
 std::string region_name(std::int32_t region);
 /// The name of facet marker `marker`: the mesh's (its B-rep face, "Face8"), else "Marker<m>".
 std::string marker_name(const TetMesh& mesh, std::int32_t marker);
+
+/// The tetrahedra of each region, and the triangles of each facet marker (0 where the mesh has
+/// none), in sorted order of region and marker: the blocks of the FEM formats.
+using Groups = std::map<std::int32_t, std::vector<std::size_t>>;
+Groups tets_by_region(const TetMesh& mesh);
+Groups triangles_by_marker(const TetMesh& mesh);
 
 /// For each of mesh.triangles, a tetrahedron of the mesh that has it as a face and which corner
 /// of that tetrahedron is off it ({tet, corner}); {-1, -1} for a triangle no tetrahedron has.
