@@ -114,11 +114,42 @@ target_include_directories(collarmesh_exporters PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(collarmesh_exporters PUBLIC collarmesh_core PRIVATE fmt::fmt)
 
 # --- the command line ------------------------------------------------------------------------
-add_executable(collarmesh cli/main.cpp cli/inspect.cpp cli/report_json.cpp cli/report_text.cpp
-                          cli/groom.cpp cli/verify.cpp cli/mesh.cpp)
-target_link_libraries(collarmesh PRIVATE collarmesh_importers collarmesh_exporters collarmesh_refine CLI11::CLI11
-                                         nlohmann_json::nlohmann_json fmt::fmt)
+# The pipeline behind the subcommands (inspect, groom, verify, mesh as one call), which the
+# Python module runs too.
+add_library(collarmesh_pipeline STATIC cli/inspect.cpp cli/report_json.cpp cli/report_text.cpp
+                                       cli/groom.cpp cli/verify.cpp cli/pipeline.cpp)
+target_include_directories(collarmesh_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(collarmesh_pipeline PUBLIC collarmesh_importers collarmesh_exporters
+                                                 collarmesh_refine nlohmann_json::nlohmann_json
+                                          PRIVATE fmt::fmt)
+add_executable(collarmesh cli/main.cpp cli/mesh.cpp)
+target_link_libraries(collarmesh PRIVATE collarmesh_pipeline CLI11::CLI11 fmt::fmt)
 install(TARGETS collarmesh RUNTIME DESTINATION bin)
+
+# --- python/: the module `collarmesh` for /usr/bin/python3 (FreeCAD's interpreter) -----------
+if(pybind11_FOUND AND Python3_Development_FOUND)
+  pybind11_add_module(collarmesh_python NO_EXTRAS python/collarmesh_module.cpp)
+  set_target_properties(collarmesh_python PROPERTIES OUTPUT_NAME collarmesh
+                                                     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_compile_definitions(collarmesh_python PRIVATE COLLARMESH_VERSION="${PROJECT_VERSION}")
+  target_link_libraries(collarmesh_python PRIVATE collarmesh_pipeline)
+  # Where FreeCAD's interpreter finds it: /usr/local/lib/python3.11/dist-packages is on Debian's
+  # sys.path, FreeCAD's included.
+  set(COLLARMESH_PYTHON_INSTALL_DIR
+      "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+      CACHE STRING "Where `cmake --install` puts the Python module (relative to the prefix)")
+  install(TARGETS collarmesh_python LIBRARY DESTINATION ${COLLARMESH_PYTHON_INSTALL_DIR})
+else()
+  message(WARNING "pybind11 or Python 3 development files not found: the Python module and the "
+                  "FreeCAD workbench are not built (apt-get install pybind11-dev python3-dev)")
+endif()
+
+# --- freecad_mod/: the FreeCAD workbench, in the user's Mod folder, which FreeCAD and freecadcmd
+# load at start ------------------------------------------------------------------------------
+set(COLLARMESH_FREECAD_MOD_DIR "$ENV{HOME}/.local/share/FreeCAD/Mod"
+    CACHE PATH "Where `cmake --install` puts the FreeCAD workbench CollarMesh")
+install(DIRECTORY freecad_mod/CollarMesh DESTINATION ${COLLARMESH_FREECAD_MOD_DIR}
+        PATTERN __pycache__ EXCLUDE)
 
 # --- the bundled example part, made by the project itself ------------------------------------
 add_executable(make_example_bracket examples/make_bracket.cpp)

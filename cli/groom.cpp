@@ -63,7 +63,9 @@ GroomResult run_groom(const GroomOptions& options) {
   r.theta11_deg = ss.count ? std::min(ss.min_deg, 60.0) : 60.0;
   GroomControl control;
   control.max_points = options.max_points;
-  if (options.progress)
+  if (options.on_progress)
+    control.progress = options.on_progress;
+  else if (options.progress)
     control.progress = [](const GroomProgress& p) {
       fmt::print(stderr, "\rgroom: {} points, {} moves, {:.0f} s ", p.points, p.moves, p.seconds);
       std::fflush(stderr);

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <functional>
 #include <string>
 
 namespace collarmesh::cli {
@@ -28,6 +29,8 @@ struct GroomOptions {
   std::string dump_collar;
   std::size_t max_points = GroomControl{}.max_points; ///< the vertex guard
   bool progress = false;                              ///< a progress line on stderr while grooming
+  /// Told instead of the progress line when set (the pipeline's hooks); may throw to stop.
+  std::function<void(const GroomProgress&)> on_progress;
 };
 
 struct GroomResult {

@@ -80,3 +80,10 @@ add_test(NAME e2e_corpus_mesh
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/corpus_mesh.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_CORPUS} ${CMAKE_CURRENT_BINARY_DIR}/e2e_corpus_mesh)
 set_tests_properties(e2e_corpus_mesh PROPERTIES TIMEOUT 2400 SKIP_RETURN_CODE 77)
+
+# The Python module (python/), run by the interpreter it is built for.
+if(TARGET collarmesh_python)
+  add_test(NAME python_module COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py)
+  set_tests_properties(python_module PROPERTIES ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:collarmesh_python>;COLLARMESH_TEST_DATA=${COLLARMESH_TEST_DATA}")
+endif()

@@ -1,0 +1,197 @@
+# Tests of the Python module `collarmesh` (python/collarmesh_module.cpp), run by /usr/bin/python3
+# with the module's build folder on PYTHONPATH: the arrays it answers, second order, the report,
+# progress, cancellation from the callback and from another thread while the GIL is released,
+# BREP strings, files written on request, and the errors of bad calls and bad input.
+import os
+import tempfile
+import threading
+import time
+import unittest
+
+import numpy as np
+
+import collarmesh
+
+DATA = os.environ["COLLARMESH_TEST_DATA"]
+BAR = os.path.join(DATA, "bar.poly")  # [0,10] x [0,1] x [0,1], markers 1, 2, 3
+BORE = os.path.join(DATA, "box-with-bore.brep")  # 10 x 20 x 30 less a bore of radius 4
+
+
+def volumes(points, tets):
+    a, b, c, d = (points[tets[:, i]] for i in range(4))
+    return np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a) / 6
+
+
+class MeshFile(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.r = collarmesh.mesh(BAR, verify=True)
+
+    def test_arrays(self):
+        r = self.r
+        p, t = r["points"], r["tetrahedra"]
+        self.assertEqual(p.shape[1], 3)
+        self.assertEqual(t.shape[1], 4)
+        self.assertEqual(r["order"], 1)
+        self.assertEqual(len(r["regions"]), len(t))
+        self.assertEqual(r["triangles"].shape[1], 3)
+        self.assertEqual(len(r["triangle_markers"]), len(r["triangles"]))
+        self.assertTrue(t.min() >= 0 and t.max() < len(p))
+        self.assertEqual(set(r["triangle_markers"].tolist()), {1, 2, 3})
+
+    def test_volume_is_the_bar(self):
+        v = volumes(self.r["points"], self.r["tetrahedra"])
+        self.assertTrue((np.abs(v) > 0).all())
+        self.assertAlmostEqual(float(np.abs(v).sum()), 10.0, delta=1e-9 * 10)
+
+    def test_report(self):
+        rep = self.r["report"]
+        self.assertEqual(rep["counts"]["tetrahedra"], len(self.r["tetrahedra"]))
+        self.assertEqual(rep["counts"]["vertices"], len(self.r["points"]))
+        self.assertTrue(rep["verify"]["holds"])
+        self.assertEqual(rep["quality"]["above_mu"], 0)  # every angle is 90 degrees
+        self.assertEqual(rep["angles"]["theta_star_deg"], 60.0)
+
+    def test_boundary_triangles_cover_the_surface(self):
+        p, tri = self.r["points"], self.r["triangles"]
+        area = np.linalg.norm(np.cross(p[tri[:, 1]] - p[tri[:, 0]], p[tri[:, 2]] - p[tri[:, 0]]),
+                              axis=1).sum() / 2
+        self.assertAlmostEqual(float(area), 42.0, delta=1e-9 * 42)
+
+
+class SecondOrder(unittest.TestCase):
+    def test_ten_nodes_at_the_edges_midpoints(self):
+        lin = collarmesh.mesh(BAR)
+        r = collarmesh.mesh(BAR, order=2)
+        p, t = r["points"], r["tetrahedra"]
+        self.assertEqual(t.shape, (len(lin["tetrahedra"]), 10))
+        self.assertEqual(r["triangles"].shape[1], 6)
+        np.testing.assert_array_equal(t[:, :4], lin["tetrahedra"])
+        edges = [(0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3)]  # VTK and Abaqus order
+        for k, (i, j) in enumerate(edges):
+            np.testing.assert_allclose(p[t[:, 4 + k]], (p[t[:, i]] + p[t[:, j]]) / 2, atol=1e-12)
+        # One midside node per edge, shared by the tetrahedra around it.
+        n_edges = len({tuple(sorted(e)) for row in lin["tetrahedra"] for e in
+                       [(row[i], row[j]) for i, j in edges]})
+        self.assertEqual(len(p), len(lin["points"]) + n_edges)
+
+
+class Progress(unittest.TestCase):
+    def test_stages_in_order(self):
+        stages = []
+        collarmesh.mesh(BAR, progress=lambda info: stages.append(info["stage"]))
+        firsts = [s for i, s in enumerate(stages) if s not in stages[:i]]
+        self.assertEqual(firsts[:3], ["read", "collar", "refine"])
+        self.assertIn("quality", firsts)
+
+    def test_false_cancels(self):
+        with self.assertRaises(collarmesh.Cancelled):
+            collarmesh.mesh(BAR, progress=lambda info: info["stage"] != "refine")
+
+    def test_exception_in_callback_is_raised(self):
+        def fail(info):
+            raise KeyError("from the callback")
+
+        with self.assertRaises(KeyError):
+            collarmesh.mesh(BAR, progress=fail)
+
+
+class Threads(unittest.TestCase):
+    def test_cancel_from_another_thread_while_meshing(self):
+        # The GIL is released while meshing: this thread counts, then cancels.
+        token = collarmesh.CancelToken()
+        ticks = []
+        refining = threading.Event()
+
+        def watcher():
+            refining.wait(120)
+            for _ in range(5):
+                ticks.append(time.monotonic())
+                time.sleep(0.05)
+            token.cancel()
+
+        def progress(info):
+            if info["stage"].startswith("refine"):
+                refining.set()
+
+        w = threading.Thread(target=watcher)
+        w.start()
+        start = time.monotonic()
+        with self.assertRaises(collarmesh.Cancelled):
+            collarmesh.mesh(BORE, progress=progress, cancel=token)
+        w.join()
+        self.assertTrue(token.cancelled)
+        self.assertEqual(len(ticks), 5)
+        # Cancelled within a second or so of the request, well before the 15 s run ends.
+        self.assertLess(time.monotonic() - ticks[-1], 2.0, "cancel took too long")
+        self.assertLess(time.monotonic() - start, 60.0)
+
+
+class Brep(unittest.TestCase):
+    def test_brep_string_of_a_box_with_a_bore(self):
+        with open(BORE) as f:
+            r = collarmesh.mesh_brep(f.read())
+        v = volumes(r["points"], r["tetrahedra"])
+        exact = 10 * 20 * 30 - np.pi * 4 ** 2 * 30
+        # The bore is meshed on its tessellation, chords inside the circle: the mesh is a little
+        # larger, by at most the bore's area times its sagitta (deflection 0.002 of the
+        # diagonal).
+        sagitta = 0.002 * np.sqrt(10 ** 2 + 20 ** 2 + 30 ** 2)
+        self.assertGreater(float(v.sum()), exact)
+        self.assertLess(float(v.sum()) - exact, 2 * np.pi * 4 * 30 * sagitta)
+        names = r["marker_names"]
+        self.assertEqual(sorted(names.values()), ["Face%d" % i for i in range(1, 8)])
+        self.assertEqual(set(r["triangle_markers"].tolist()), set(names))
+
+
+class Output(unittest.TestCase):
+    def test_writes_the_file_asked_for(self):
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "bar.inp")
+            r = collarmesh.mesh(BAR, order=2, output=path)
+            with open(path) as f:
+                text = f.read()
+            self.assertIn("C3D10", text)
+            self.assertEqual(text.count("\n*ELEMENT"), 1)
+            self.assertEqual(r["tetrahedra"].shape[1], 10)
+
+
+class Errors(unittest.TestCase):
+    def test_missing_file(self):
+        with self.assertRaisesRegex(collarmesh.InputError, "no such file"):
+            collarmesh.mesh(os.path.join(DATA, "no-such-file.off"))
+
+    def test_malformed_file(self):
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "bad.off")
+            with open(path, "w") as f:
+                f.write("OFF\n3 1 0\n0 0 0\n1 0 0\n")
+            with self.assertRaisesRegex(collarmesh.InputError, "bad.off"):
+                collarmesh.mesh(path)
+
+    def test_open_surface_is_no_plc(self):
+        with self.assertRaisesRegex(collarmesh.InputError, "not a valid PLC"):
+            collarmesh.mesh(os.path.join(DATA, "open-box.off"))
+
+    def test_unknown_option(self):
+        with self.assertRaisesRegex(TypeError, "unknown option 'mux'"):
+            collarmesh.mesh(BAR, mux=2)
+
+    def test_bad_order_and_type(self):
+        with self.assertRaises(ValueError):
+            collarmesh.mesh(BAR, order=3)
+        with self.assertRaises(ValueError):
+            collarmesh.mesh(BAR, output="bar.xyz")
+
+    def test_vertex_guard(self):
+        with self.assertRaises(collarmesh.LimitReached):
+            collarmesh.mesh(BAR, max_points=200)
+
+    def test_errors_are_collarmesh_errors(self):
+        for e in (collarmesh.InputError, collarmesh.LimitReached, collarmesh.Cancelled):
+            self.assertTrue(issubclass(e, collarmesh.Error))
+        self.assertTrue(issubclass(collarmesh.Error, RuntimeError))
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
