@@ -60,7 +60,8 @@ target_include_directories(collarmesh_facet_triangulation PUBLIC ${CMAKE_CURRENT
 target_link_libraries(collarmesh_facet_triangulation PUBLIC collarmesh_core PRIVATE CGAL::CGAL fmt::fmt
                                                                            Eigen3::Eigen)
 
-add_library(collarmesh_read_cad STATIC importers/cad_reader.cpp importers/ruled_strips.cpp)
+add_library(collarmesh_read_cad STATIC importers/cad_reader.cpp importers/ruled_strips.cpp
+                                      importers/brep_surfaces.cpp)
 target_include_directories(collarmesh_read_cad PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/importers)
 target_include_directories(collarmesh_read_cad SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
 target_link_libraries(collarmesh_read_cad PUBLIC collarmesh_core collarmesh_plane_snap

@@ -92,7 +92,9 @@ int mesh_command(MeshOptions options, bool as_json) {
   }
   end_line();
   run.mesh.file = options.output;
-  exporters::write_tet_mesh(run.mesh, options.output, options.order);
+  exporters::write_tet_mesh(run.mesh, options.output, options.order,
+                            options.order == 2 ? boundary_midside(run)
+                                               : exporters::BoundaryMidside{});
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

@@ -1,6 +1,8 @@
 // The meshing pipeline as one call (see pipeline.hpp).
 #include "pipeline.hpp"
 
+#include "brep_surfaces.hpp"
+
 #include "collarmesh/circumsphere.hpp"
 #include "collarmesh/collar.hpp"
 
@@ -8,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 namespace collarmesh::cli {
 
@@ -88,6 +91,7 @@ MeshRun run_mesh(const MeshOptions& options, const PipelineHooks& hooks) {
   for (const auto& t : g.inspected.triangulations)
     run.facet_triangles.push_back(t.triangles);
   run.groomed_points = g.groomed.dt.size();
+  run.brep = std::move(g.inspected.soup.brep);
 
   report("collar", run.groomed_points, 0);
   CollaredPlc c = collar(std::move(g.groomed), run.facet_triangles, options.groom.params,
@@ -113,9 +117,11 @@ MeshRun run_mesh(const MeshOptions& options, const PipelineHooks& hooks) {
   const Plc& plc = c.groomed.plc;
   for (const auto& f : plc.facets)
     if (f.source >= 0 && std::size_t(f.source) < plc.sources.size() &&
-        plc.sources[std::size_t(f.source)].kind == SourceKind::brep_face)
-      run.mesh.marker_names[f.marker] =
-          fmt::format("Face{}", plc.sources[std::size_t(f.source)].id);
+        plc.sources[std::size_t(f.source)].kind == SourceKind::brep_face) {
+      const auto id = plc.sources[std::size_t(f.source)].id;
+      run.mesh.marker_names[f.marker] = fmt::format("Face{}", id);
+      run.marker_face[f.marker] = int(id);
+    }
 
   // Quality of the mesh, and where the poor tetrahedra are.
   report("quality", run.mesh.points.size(), 0);
@@ -151,6 +157,17 @@ MeshRun run_mesh(const MeshOptions& options, const PipelineHooks& hooks) {
   }
   run.plc = std::move(c.groomed.plc);
   return run;
+}
+
+exporters::BoundaryMidside boundary_midside(const MeshRun& run) {
+  if (run.brep.empty()) return {};
+  auto surfaces = std::make_shared<importers::BrepSurfaces>(run.brep);
+  return [surfaces, faces = run.marker_face](std::int32_t marker, std::int32_t other,
+                                             const Point3& a, const Point3& b) {
+    const auto f = faces.find(marker), g = faces.find(other);
+    if (f == faces.end() || g == faces.end()) return geom::mul(0.5, geom::add(a, b));
+    return surfaces->midside(f->second, g->second, a, b);
+  };
 }
 
 json to_json(const MeshRun& r) {

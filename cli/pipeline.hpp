@@ -6,6 +6,7 @@
 
 #include "groom.hpp"
 #include "mesh.hpp"
+#include "second_order.hpp"
 
 #include "collarmesh/mesh_check.hpp"
 #include "collarmesh/refine.hpp"
@@ -13,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <functional>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -82,6 +84,10 @@ struct MeshRun {
   double fraction_above() const {
     return mesh.tets.empty() ? 0 : double(above) / double(mesh.tets.size());
   }
+  /// CAD input: the B-rep its facets come from (SurfaceSoup::brep), and the B-rep face of each
+  /// facet marker, for second-order nodes on the true surface (boundary_midside).
+  std::string brep;
+  std::map<std::int32_t, int> marker_face;
   bool verified = false;
   MeshVerdict verdict; ///< when `verified`
   double seconds_groom = 0;
@@ -93,6 +99,11 @@ struct MeshRun {
 /// parameters), GroomLimitReached, CollarLimitReached, RefineLimitReached (the vertex guard),
 /// GroomVerdictFailed, MeshCancelled, and std::runtime_error when the domain is empty.
 MeshRun run_mesh(const MeshOptions& options, const PipelineHooks& hooks = {});
+
+/// Where the boundary midside nodes of 10-node tetrahedra go for `run`'s mesh: on the true
+/// surface of curved B-rep faces and edges for CAD input (importers/brep_surfaces.hpp; the
+/// function keeps the B-rep it reads), at the edges' midpoints otherwise (an empty function).
+exporters::BoundaryMidside boundary_midside(const MeshRun& run);
 
 /// The report `mesh --json` prints (without "output" and the total time, which the caller knows).
 nlohmann::ordered_json to_json(const MeshRun& run);

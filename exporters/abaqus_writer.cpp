@@ -30,9 +30,10 @@ void print_ids(std::FILE* f, const std::vector<std::size_t>& ids) {
 
 } // namespace
 
-void write_abaqus_inp(const TetMesh& m, const std::string& path, int order) {
+void write_abaqus_inp(const TetMesh& m, const std::string& path, int order,
+                      const BoundaryMidside& midside) {
   const bool quadratic = order == 2;
-  const QuadraticMesh q = quadratic ? second_order(m) : QuadraticMesh{};
+  const QuadraticMesh q = quadratic ? second_order(m, midside) : QuadraticMesh{};
   const std::vector<Point3>& points = quadratic ? q.points : m.points;
 
   TextFile out(path);

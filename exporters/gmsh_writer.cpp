@@ -27,9 +27,10 @@ struct Box {
 
 } // namespace
 
-void write_gmsh_msh(const TetMesh& m, const std::string& path, int order) {
+void write_gmsh_msh(const TetMesh& m, const std::string& path, int order,
+                    const BoundaryMidside& midside) {
   const bool quadratic = order == 2;
-  const QuadraticMesh q = quadratic ? second_order(m) : QuadraticMesh{};
+  const QuadraticMesh q = quadratic ? second_order(m, midside) : QuadraticMesh{};
   const std::vector<Point3>& points = quadratic ? q.points : m.points;
   const int per_tet = quadratic ? 10 : 4, per_tri = quadratic ? 6 : 3;
   auto tet_node = [&](std::size_t t, int k) {

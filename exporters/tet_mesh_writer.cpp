@@ -90,9 +90,10 @@ void write_tetgen_mesh(const TetMesh& m, const std::string& path) {
   }
 }
 
-void write_vtu_mesh(const TetMesh& m, const std::string& path, int order) {
+void write_vtu_mesh(const TetMesh& m, const std::string& path, int order,
+                    const BoundaryMidside& midside) {
   const bool quadratic = order == 2;
-  const QuadraticMesh q = quadratic ? second_order(m) : QuadraticMesh{};
+  const QuadraticMesh q = quadratic ? second_order(m, midside) : QuadraticMesh{};
   VtuGrid g;
   g.points = quadratic ? q.points : m.points;
   std::vector<std::int64_t> region, marker;
@@ -138,14 +139,15 @@ void check_mesh_type(const std::string& path, int order) {
         "{}: second-order tetrahedra are written to .inp, .msh and .vtu, not '.{}'", path, e));
 }
 
-void write_tet_mesh(const TetMesh& mesh, const std::string& path, int order) {
+void write_tet_mesh(const TetMesh& mesh, const std::string& path, int order,
+                    const BoundaryMidside& midside) {
   check_mesh_type(path, order);
   const std::string e = extension_of(path);
   if (e == "mesh") return write_medit_mesh(mesh, path);
   if (e == "node" || e == "ele") return write_tetgen_mesh(mesh, path);
-  if (e == "vtu") return write_vtu_mesh(mesh, path, order);
-  if (e == "msh") return write_gmsh_msh(mesh, path, order);
-  return write_abaqus_inp(mesh, path, order);
+  if (e == "vtu") return write_vtu_mesh(mesh, path, order, midside);
+  if (e == "msh") return write_gmsh_msh(mesh, path, order, midside);
+  return write_abaqus_inp(mesh, path, order, midside);
 }
 
 } // namespace collarmesh::exporters

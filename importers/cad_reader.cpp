@@ -121,6 +121,7 @@
 #include <iostream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -1936,6 +1937,12 @@ SurfaceSoup build_soup(const std::string& path, CadFormat format, const ReadOpti
     stage = "placing region seeds";
     add_region_seeds(shape, faces, face_tris, solid_source0, deflection, soup);
   }
+  // The shape whose face and edge numbering the sources use, for whoever needs the true surface
+  // later (second-order nodes on curved faces: brep_surfaces.hpp).
+  stage = "writing the B-rep";
+  std::ostringstream brep;
+  BRepTools::Write(shape, brep, Standard_False, Standard_False, TopTools_FormatVersion_CURRENT);
+  soup.brep = brep.str();
   return soup;
 }
 
@@ -2010,6 +2017,7 @@ json soup_to_json(const SurfaceSoup& soup) {
   j["expects_volume"] = soup.expects_volume;
   j["keeps_isolated_points"] = soup.keeps_isolated_points;
   j["reference_volume"] = soup.reference_volume;
+  j["brep"] = soup.brep;
   j["notes"] = soup.notes;
   j["format"] = soup.format;
   return j;
@@ -2096,6 +2104,7 @@ SurfaceSoup soup_from_json(const json& j, const std::string& path) {
   soup.expects_volume = j.at("expects_volume").get<bool>();
   soup.keeps_isolated_points = j.at("keeps_isolated_points").get<bool>();
   soup.reference_volume = j.at("reference_volume").get<double>();
+  soup.brep = j.at("brep").get<std::string>();
   soup.notes = j.at("notes").get<std::vector<std::string>>();
   return soup;
 }

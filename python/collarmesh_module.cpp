@@ -121,10 +121,12 @@ py::dict result_dict(const cli::MeshRun& run, int order, const std::string& warn
   py::dict d;
   const TetMesh& mesh = run.mesh;
   if (order == 2) {
-    const auto q = exporters::second_order(mesh);
+    const auto q = exporters::second_order(mesh, cli::boundary_midside(run));
     d["points"] = point_rows(q.points);
     d["tetrahedra"] = rows(q.tets);
     d["triangles"] = rows(q.triangles);
+    d["midside_on_surface"] = q.moved.size();
+    d["midside_moved_back"] = q.moved_back;
   } else {
     d["points"] = point_rows(mesh.points);
     d["tetrahedra"] = rows(mesh.tets);
@@ -193,7 +195,9 @@ py::dict run(const std::string& file, const py::kwargs& kw) {
       result = cli::run_mesh(options, hooks);
       if (!output.empty()) {
         result.mesh.file = output;
-        exporters::write_tet_mesh(result.mesh, output, order);
+        exporters::write_tet_mesh(result.mesh, output, order,
+                                  order == 2 ? cli::boundary_midside(result)
+                                             : exporters::BoundaryMidside{});
       }
     } catch (const cli::MeshCancelled& e) {
       if (!callback_error) {
@@ -292,7 +296,8 @@ Options (keywords; the defaults are `collarmesh mesh`'s):
   max_volume=0      largest tetrahedron volume, 0: no bound
   min_dihedral=5    slivers below this angle (degrees) are tried after the quality phase
   max_points=5e6    vertex guard: raises LimitReached beyond it
-  order=1           1: 4-node tetrahedra; 2: 10-node (midside nodes at the edges' midpoints)
+  order=1           1: 4-node tetrahedra; 2: 10-node (midside nodes at the edges' midpoints,
+                    on the true surface for curved faces and edges of CAD input)
   deflection=0      CAD: absolute chord deflection (0: relative_deflection of the diagonal)
   relative_deflection=0.002, angular_deflection=0.35, cad_timeout=600
   weld_tolerance, beta, gamma_p, gamma_e, gamma_n, phi, alpha   grooming (see --help)

@@ -127,21 +127,70 @@ class Threads(unittest.TestCase):
         self.assertLess(time.monotonic() - start, 60.0)
 
 
-class Brep(unittest.TestCase):
-    def test_brep_string_of_a_box_with_a_bore(self):
+def quadratic_volume(points, tets):
+    """Volume of 10-node tetrahedra (VTK order) by the 4-point Gauss rule of C3D10."""
+    dl = np.array([[-1, -1, -1], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+    edges = [(0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3)]
+    g1, g2 = 0.5854101966249685, 0.1381966011250105
+    total = 0.0
+    for q in range(4):
+        lam = np.full(4, g2)
+        lam[q] = g1
+        grads = [(4 * lam[i] - 1) * dl[i] for i in range(4)]
+        grads += [4 * (lam[i] * dl[j] + lam[j] * dl[i]) for i, j in edges]
+        jac = np.einsum("mna,nb->mab", points[tets], np.array(grads))
+        total += np.linalg.det(jac).sum() / 24
+    return total
+
+
+class Bore(unittest.TestCase):
+    """The box with a bore, from a BREP string at order 1 and from its file at order 2."""
+
+    @classmethod
+    def setUpClass(cls):
         with open(BORE) as f:
-            r = collarmesh.mesh_brep(f.read())
-        v = volumes(r["points"], r["tetrahedra"])
-        exact = 10 * 20 * 30 - np.pi * 4 ** 2 * 30
+            cls.lin = collarmesh.mesh_brep(f.read())
+        cls.quad = collarmesh.mesh(BORE, order=2)
+        cls.exact = 10 * 20 * 30 - np.pi * 4 ** 2 * 30
+
+    def test_brep_string_gives_the_part_and_its_face_names(self):
+        r = self.lin
+        v = volumes(r["points"], r["tetrahedra"]).sum()
         # The bore is meshed on its tessellation, chords inside the circle: the mesh is a little
         # larger, by at most the bore's area times its sagitta (deflection 0.002 of the
         # diagonal).
         sagitta = 0.002 * np.sqrt(10 ** 2 + 20 ** 2 + 30 ** 2)
-        self.assertGreater(float(v.sum()), exact)
-        self.assertLess(float(v.sum()) - exact, 2 * np.pi * 4 * 30 * sagitta)
+        self.assertGreater(v, self.exact)
+        self.assertLess(v - self.exact, 2 * np.pi * 4 * 30 * sagitta)
         names = r["marker_names"]
         self.assertEqual(sorted(names.values()), ["Face%d" % i for i in range(1, 8)])
         self.assertEqual(set(r["triangle_markers"].tolist()), set(names))
+
+    def test_midside_nodes_of_the_bore_on_the_cylinder(self):
+        r = self.quad
+        p, t, tri = r["points"], r["tetrahedra"], r["triangles"]
+        np.testing.assert_array_equal(t[:, :4], self.lin["tetrahedra"])
+        self.assertGreater(r["midside_on_surface"], 0)
+        # The boundary triangles of the bore (corners on its tessellation, radius at most 4 about
+        # (5, 10)): each midside node is on the cylinder, or at its edge's midpoint where an
+        # element would fold or the chord is short beside its distance to the surface.
+        radius = lambda x: np.hypot(x[..., 0] - 5, x[..., 1] - 10)
+        bore = tri[(radius(p[tri[:, :3]]) < 4 + 1e-9).all(axis=1)]
+        self.assertGreater(len(bore), 1000)
+        edges = [(0, 1), (1, 2), (2, 0)]
+        mids = np.concatenate([bore[:, 3 + k] for k in range(3)])
+        chord = np.concatenate([(p[bore[:, i]] + p[bore[:, j]]) / 2 for i, j in edges])
+        on_cylinder = np.abs(radius(p[mids]) - 4) < 1e-9
+        at_midpoint = (p[mids] == chord).all(axis=1)
+        self.assertTrue((on_cylinder | at_midpoint).all())
+        self.assertGreater(on_cylinder.mean(), 0.9)
+        # The volume comes closer to the part's: by a factor of 10 here.
+        v4 = volumes(self.lin["points"], self.lin["tetrahedra"]).sum()
+        v10 = quadratic_volume(p, t)
+        print("\n  bore: %d of %d midside nodes on the cylinder; volume error %.3g (4 nodes), "
+              "%.3g (10 nodes)" % (on_cylinder.sum(), len(mids), (v4 - self.exact) / self.exact,
+                                   (v10 - self.exact) / self.exact))
+        self.assertLess(abs(v10 - self.exact), abs(v4 - self.exact) / 5)
 
 
 class Output(unittest.TestCase):

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -103,6 +104,47 @@ TEST(ExportMesh, SecondOrderSharesMidsideNodes) {
   EXPECT_EQ(q.triangles[0][3], q.tets[0][4]); // (0, 2): the tet's (0, 1)
   EXPECT_EQ(q.triangles[0][4], q.tets[0][5]); // (2, 3): the tet's (1, 2)
   EXPECT_EQ(q.triangles[0][5], q.tets[0][6]); // (3, 0): the tet's (2, 0)
+}
+
+// Boundary midside nodes go where BoundaryMidside says, with the markers on both sides of
+// their edge; a move that folds an element is taken back.
+TEST(ExportMesh, SecondOrderPlacesBoundaryNodesWhereTheSurfaceIs) {
+  const TetMesh m = bipyramid();
+  std::vector<std::array<std::int32_t, 2>> asked;
+  // Lift every boundary node by a five-hundredth of its edge along z: small beside the
+  // tetrahedra's heights (1/3 and 1 over bases of edge 5.2).
+  auto lift = [&](double k) {
+    return [&asked, k](std::int32_t f, std::int32_t g, const Point3& a, const Point3& b) {
+      asked.push_back({f, g});
+      Point3 mid = geom::mul(0.5, geom::add(a, b));
+      mid.z += k * std::sqrt(geom::dot(geom::sub(b, a), geom::sub(b, a)));
+      return mid;
+    };
+  };
+  const exporters::QuadraticMesh q = exporters::second_order(m, lift(0.002));
+  // Two triangles (0, 2, 3) and (1, 3, 4) of markers 11 and 12 share no edge: 6 boundary edges.
+  ASSERT_EQ(asked.size(), 6u);
+  for (const auto& fg : asked)
+    EXPECT_EQ(fg[0], fg[1]);
+  EXPECT_EQ(q.moved.size(), 6u);
+  EXPECT_EQ(q.moved_back, 0u);
+  const auto& t = q.triangles[0];
+  const Point3 &a = q.points[t[0]], &b = q.points[t[1]], &n = q.points[t[3]];
+  EXPECT_GT(n.z, (a.z + b.z) / 2);
+  EXPECT_EQ(q.points.size(), 5u + 9u); // still one node per edge
+
+  // Lifted by twice its edge, a node folds the element: back on the midpoint, every one.
+  asked.clear();
+  const exporters::QuadraticMesh folded = exporters::second_order(m, lift(2));
+  EXPECT_TRUE(folded.moved.empty());
+  EXPECT_EQ(folded.moved_back, 6u);
+  for (const auto& e : folded.tets)
+    for (std::size_t k = 0; k < exporters::kTetEdges.size(); ++k) {
+      const Point3 mid =
+          geom::mul(0.5, geom::add(folded.points[e[std::size_t(exporters::kTetEdges[k][0])]],
+                                   folded.points[e[std::size_t(exporters::kTetEdges[k][1])]]));
+      EXPECT_EQ(folded.points[e[4 + k]], mid);
+    }
 }
 
 TEST(ExportMesh, GmshNamesRegionsAndMarkers) {

@@ -1,5 +1,6 @@
 // Unit tests of the CAD reader (importers/cad_reader.cpp): shapes built here with OpenCASCADE,
 // written as BREP, STEP and IGES, read back; the bad files of the corpus.
+#include "brep_surfaces.hpp"
 #include "collarmesh/errors.hpp"
 #include "readers.hpp"
 #include "ruled_strips.hpp"
@@ -48,6 +49,7 @@
 
 namespace fs = std::filesystem;
 using namespace collarmesh;
+using importers::BrepSurfaces;
 using importers::read_cad;
 using importers::ReadOptions;
 
@@ -400,6 +402,48 @@ TEST(ImportCad, BoxWithHole) {
     const Point3& p = soup.regions[0].at;
     EXPECT_GT(std::hypot(p.x - 15, p.y - 15), 6);
   }
+}
+
+// The soup keeps the B-rep its sources number; BrepSurfaces reads it back and places midside
+// nodes on the bore (radius 6 about (15, 15)) and on the circles where it meets the box.
+TEST(ImportCad, BrepOfTheSoupPlacesMidsideNodesOnTheBore) {
+  const SurfaceSoup soup = read_cad(write_step(holed_box_shape(), "holed_box"), {});
+  ASSERT_FALSE(soup.brep.empty());
+  const BrepSurfaces surfaces(soup.brep);
+  int cylinder = 0;
+  for (const auto& src : soup.sources)
+    if (src.kind == SourceKind::brep_face) {
+      ASSERT_EQ(surfaces.planar(int(src.id)), src.name == "plane") << src.id;
+      if (src.name == "cylinder") cylinder = int(src.id);
+    }
+  ASSERT_GT(cylinder, 0);
+  auto radius = [](const Point3& p) { return std::hypot(p.x - 15, p.y - 15); };
+  // A chord of the bore at 30 degrees, half way up: its midpoint moves out to the cylinder.
+  const Point3 a{15 + 6.0, 15, 5}, b{15 + 6 * std::cos(pi / 6), 15 + 6 * std::sin(pi / 6), 5};
+  const Point3 on = surfaces.midside(cylinder, cylinder, a, b);
+  EXPECT_NEAR(radius(on), 6, 1e-9);
+  EXPECT_NEAR(on.z, 5, 1e-9);
+  // The same chord on the rim z = 10, between the bore and the top: onto the circle. Of the
+  // planar faces only the top shares a curved edge with the bore near it (the bottom's circle
+  // is 10 away, beyond half the chord).
+  const Point3 at{a.x, a.y, 10}, bt{b.x, b.y, 10};
+  const Point3 chord_mid = geom::mul(0.5, geom::add(at, bt));
+  int top = 0;
+  for (int f = 1; f <= surfaces.faces(); ++f) {
+    if (f == cylinder) continue;
+    const Point3 rim = surfaces.midside(cylinder, f, at, bt);
+    if (rim == chord_mid) continue;
+    EXPECT_EQ(top, 0) << "faces " << top << " and " << f << " both move the node";
+    top = f;
+    EXPECT_NEAR(radius(rim), 6, 1e-9);
+    EXPECT_NEAR(rim.z, 10, 1e-9);
+  }
+  ASSERT_GT(top, 0);
+  // Planar faces, unknown ids and moves longer than half the edge keep the midpoint.
+  EXPECT_EQ(surfaces.midside(top, top, at, bt), geom::mul(0.5, geom::add(at, bt)));
+  EXPECT_EQ(surfaces.midside(0, 99, at, bt), geom::mul(0.5, geom::add(at, bt)));
+  const Point3 c{15 + 5.0, 15, 5}, d{15 + 5.01, 15, 5}; // 1 from the surface, 0.01 long
+  EXPECT_EQ(surfaces.midside(cylinder, cylinder, c, d), geom::mul(0.5, geom::add(c, d)));
 }
 
 TEST(ImportCad, SphereWithDegeneratedEdges) {

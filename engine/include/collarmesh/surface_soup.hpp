@@ -85,6 +85,10 @@ struct SurfaceSoup {
   bool single_precision = false;
   /// Reference volume of the solids, where the source knows it (CAD: OpenCASCADE's GProp).
   double reference_volume = -1;
+  /// CAD: the B-rep as read (healed and fused), in OpenCASCADE's BREP text without
+  /// triangulations; its TopExp::MapShapes numbering is the sources' (brep_face ids). Kept for
+  /// the true surface of curved faces (second-order nodes). Empty for other formats.
+  std::string brep;
   /// Notes from the reader a user should see (healing applied, faces skipped and why, ...).
   std::vector<std::string> notes;
 };
