@@ -311,6 +311,32 @@ regions (m), triangles (k x 3 or k x 6) and triangle_markers (k) of the boundary
 marker_names {marker: "Face8"}, order, and report (the dict `collarmesh mesh --json` prints,
 with "warnings": mu at most 2, ...).
 Raises InputError (unreadable, malformed or invalid input), LimitReached, Cancelled, Error.)";
+  m.def(
+      "defaults",
+      [] {
+        const cli::MeshOptions o;
+        const auto& p = o.groom.params;
+        const auto& read = o.groom.inspect.read;
+        py::dict d;
+        d["mu"] = p.mu;
+        d["max_edge"] = o.refine.max_edge;
+        d["max_volume"] = o.refine.max_volume;
+        d["min_dihedral"] = o.refine.min_dihedral_deg;
+        d["max_points"] = o.refine.max_points;
+        d["order"] = o.order;
+        d["deflection"] = read.deflection;
+        d["relative_deflection"] = read.relative_deflection;
+        d["angular_deflection"] = read.angular_deflection;
+        d["cad_timeout"] = read.cad_timeout_seconds;
+        d["beta"] = p.beta;
+        d["gamma_p"] = p.gamma_p;
+        d["gamma_e"] = p.gamma_e;
+        d["gamma_n"] = p.gamma_n;
+        d["phi"] = p.phi_deg;
+        d["alpha"] = p.alpha_deg;
+        return d;
+      },
+      "defaults(): the options' defaults, as mesh() takes them (`collarmesh mesh`'s).");
   m.def("mesh", &run, py::arg("path"),
         (std::string("mesh(path, **options): mesh an input file (") +
          importers::known_extensions() + ").\n" + kOptions)

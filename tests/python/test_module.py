@@ -236,6 +236,12 @@ class Errors(unittest.TestCase):
         with self.assertRaises(collarmesh.LimitReached):
             collarmesh.mesh(BAR, max_points=200)
 
+    def test_defaults_are_options(self):
+        d = collarmesh.defaults()
+        self.assertEqual(d["mu"], 2.0)
+        self.assertEqual(d["order"], 1)
+        collarmesh.mesh(BAR, **{k: v for k, v in d.items() if k != "max_edge"})
+
     def test_errors_are_collarmesh_errors(self):
         for e in (collarmesh.InputError, collarmesh.LimitReached, collarmesh.Cancelled):
             self.assertTrue(issubclass(e, collarmesh.Error))
