@@ -197,7 +197,8 @@ json to_json(const MeshRun& r) {
                  {"outside", d.outside},
                  {"in_holes", d.in_holes},
                  {"kept", d.kept},
-                 {"seeds_outside", d.seeds_outside}};
+                 {"seeds_outside", d.seeds_outside},
+                 {"voids", d.voids}};
   j["seconds"] = {{"groom", r.seconds_groom}, {"mesh", r.seconds_total}};
   if (r.verified) {
     const auto& v = r.verdict;

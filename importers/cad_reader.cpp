@@ -1287,6 +1287,8 @@ void add_region_seeds(const TopoDS_Shape& shape, const TopTools_IndexedMapOfShap
     seed.source = first_solid_source + s - 1;
     soup.regions.push_back(seed);
   }
+  // With a seed in every solid, what no seed lies in is a void (an inner shell's cavity).
+  soup.seeds_every_region = missing.empty() && solids.Extent() > 0;
   if (!missing.empty())
     soup.notes.push_back(fmt::format("no point inside {} was found for a region seed ({})",
                                      count_of(static_cast<int>(missing.size()), "solid", "solids"),
@@ -2015,6 +2017,7 @@ json soup_to_json(const SurfaceSoup& soup) {
 
   j["is_plc"] = soup.is_plc;
   j["expects_volume"] = soup.expects_volume;
+  j["seeds_every_region"] = soup.seeds_every_region;
   j["keeps_isolated_points"] = soup.keeps_isolated_points;
   j["reference_volume"] = soup.reference_volume;
   j["brep"] = soup.brep;
@@ -2102,6 +2105,7 @@ SurfaceSoup soup_from_json(const json& j, const std::string& path) {
   }
   soup.is_plc = j.at("is_plc").get<bool>();
   soup.expects_volume = j.at("expects_volume").get<bool>();
+  soup.seeds_every_region = j.at("seeds_every_region").get<bool>();
   soup.keeps_isolated_points = j.at("keeps_isolated_points").get<bool>();
   soup.reference_volume = j.at("reference_volume").get<double>();
   soup.brep = j.at("brep").get<std::string>();

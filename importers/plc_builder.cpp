@@ -141,6 +141,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   plc.sources = soup.sources;
   plc.holes = soup.holes;
   plc.regions = soup.regions;
+  plc.seeds_every_region = soup.seeds_every_region && !soup.regions.empty();
 
   Box3 box;
   for (const auto& p : soup.points)

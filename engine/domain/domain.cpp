@@ -480,6 +480,14 @@ TetMesh classify_domain(const delaunay::Delaunay& dt, const Plc& plc,
     region[component[c]] = std::int64_t(std::llround(seed.attribute));
     next = std::max(next, region[component[c]] + 1);
   }
+  // Every region of material seeded (CAD solids): the cavity of an inner shell is no region.
+  if (plc.seeds_every_region && rep.seeds_outside == 0)
+    for (std::size_t id = 0; id < rep.components; ++id)
+      if (!component_outside[id] && !component_hole[id] &&
+          region[id] == std::numeric_limits<std::int64_t>::min()) {
+        component_hole[id] = 1;
+        ++rep.voids;
+      }
 
   TetMesh mesh;
   mesh.format = "collarmesh";

@@ -141,7 +141,7 @@ public:
     // rejected (as in phase 1), and a fill through the gap it leaves tags the domain away
     // (tests/data/hand-1143-cone.off: 4 such subfacets, and an empty domain without this scan).
     phase_ = "retag";
-    for (int round = 0; round < 8; ++round) {
+    for (int round = 0; round < kSliverRounds; ++round) {
       const std::size_t before = dt_.size();
       if (edits_ != tagged_at_) rescan_and_conform(); // else the flat split's scan stands
       refine_domain();
@@ -659,7 +659,8 @@ private:
 
   // --- slivers ---------------------------------------------------------------------------------
 
-  static constexpr int kSliverAttempts = 4;
+  static constexpr int kSliverAttempts = 12;
+  static constexpr int kSliverRounds = 24;
   bool sliver(const CellVertices& cv, std::uint32_t tag, double* angle = nullptr) const {
     if (tag == 0 || member_.flat_on_facet(dt_, cv) != FlatCell::none) return false;
     const double a =
@@ -671,7 +672,7 @@ private:
   // Rounds over the domain's slivers, smallest angle first, each tried at most
   // kSliverAttempts times over all rounds, by the rules of phase 2 (improve_by); conformity and
   // quality are restored after each, as in phase 2. The rounds stop when one inserts nothing, and
-  // after 8: a radius-edge bound has a termination argument, a dihedral bound does not
+  // after kSliverRounds: a radius-edge bound has a termination argument, a dihedral bound does not
   // (Shewchuk 1998; CGAL's Mesh_3 and TetGen bound slivers by optimisation, which would give up
   // exact Delaunay), so this phase is bounded by counts, and verify reports what is left.
   void remove_slivers() {

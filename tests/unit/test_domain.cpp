@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -104,6 +105,50 @@ TEST(Domain, HolesAndSeeds) {
   out = classify_domain(h.dt, h.a.plc(), h.tri, &rep);
   EXPECT_EQ(rep.kept, 0u);
   EXPECT_EQ(rep.in_holes, h.dt.number_of_cells());
+}
+
+// A cube [0,3]^3 with a cubic cavity [1,2]^3 (its faces turned inwards), seeded in the material:
+// the cavity is a region of its own, unless the input seeds every region (CAD solids), when it
+// is a void; with a seed that lands nowhere no component is taken for a void.
+TEST(Domain, UnseededCavityIsAVoidWhenEveryRegionIsSeeded) {
+  SurfaceSoup soup = test::cube_triangles(0, 3);
+  const SurfaceSoup inner = test::cube_triangles(0, 1);
+  for (const auto& p : inner.points)
+    soup.points.push_back({p.x + 1, p.y + 1, p.z + 1});
+  for (auto poly : inner.polygons) {
+    auto& loop = poly.loops[0];
+    std::reverse(loop.begin(), loop.end());
+    for (auto& v : loop)
+      v += 8;
+    soup.polygons.push_back(poly);
+  }
+  soup.regions.push_back({{0.5, 0.5, 0.5}, 3, -1, -1});
+  Meshed m;
+  mesh_points(m, soup);
+  DomainReport rep;
+  TetMesh out = classify_domain(m.dt, m.a.plc(), m.tri, &rep);
+  EXPECT_EQ(rep.components, 2u);
+  EXPECT_EQ(rep.regions, 2u);
+  EXPECT_NEAR(volume(out), 27, 1e-12);
+
+  soup.seeds_every_region = true;
+  Meshed v;
+  mesh_points(v, soup);
+  out = classify_domain(v.dt, v.a.plc(), v.tri, &rep);
+  EXPECT_EQ(rep.voids, 1u);
+  EXPECT_EQ(rep.regions, 1u);
+  EXPECT_GT(rep.in_holes, 0u);
+  EXPECT_NEAR(volume(out), 26, 1e-12);
+  for (auto r : out.tet_region)
+    EXPECT_EQ(r, 3);
+
+  soup.regions.push_back({{10, 10, 10}, 4, -1, -1}); // outside the part
+  Meshed w;
+  mesh_points(w, soup);
+  out = classify_domain(w.dt, w.a.plc(), w.tri, &rep);
+  EXPECT_EQ(rep.seeds_outside, 1u);
+  EXPECT_EQ(rep.voids, 0u);
+  EXPECT_NEAR(volume(out), 27, 1e-12);
 }
 
 // A face whose corners and centroid lie on a facet that is not convex may still cross a notch of

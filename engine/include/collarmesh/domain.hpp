@@ -32,6 +32,10 @@ struct DomainReport {
   std::size_t regions = 0;       ///< regions among the kept tetrahedra
   std::size_t facet_faces = 0;   ///< faces found on facets
   std::size_t seeds_outside = 0; ///< region seeds in no tetrahedron or in a removed one
+  /// Components no seed lies in, removed as holes because the input seeds every region
+  /// (Plc::seeds_every_region; their tetrahedra count in `in_holes`). Not with a seed outside:
+  /// then no component is taken for a void.
+  std::size_t voids = 0;
   /// Tetrahedra whose four corners lie on one facet: flat but for the rounding of constructed
   /// points, between two triangulations of the same piece of facet; removed (the faces on either
   /// side cover the facet, and the rest stays Delaunay). Also those flat across a hole or notch

@@ -46,6 +46,10 @@ struct Plc {
   std::vector<RegionSeed> regions;
   std::vector<Source> sources;
   bool expects_volume = true;
+  /// The source seeds every region of material (CAD: one seed per solid, all placed): a
+  /// component of the volume that no seed lies in is then a void of a solid (an inner shell),
+  /// not material, and the domain removes it as a hole.
+  bool seeds_every_region = false;
 };
 
 /// The segment with endpoints {a, b}, keyed by (min, max) of its endpoints.

@@ -83,6 +83,9 @@ struct SurfaceSoup {
   /// The coordinates passed through 32-bit floats (OpenMesh's readers): each is known to about
   /// 6e-8 of its magnitude, and the weld's default tolerance follows (plc_builder).
   bool single_precision = false;
+  /// Every region of material has a seed in `regions` (CAD: every solid's was placed), so a
+  /// component without one is a void (Plc::seeds_every_region).
+  bool seeds_every_region = false;
   /// Reference volume of the solids, where the source knows it (CAD: OpenCASCADE's GProp).
   double reference_volume = -1;
   /// CAD: the B-rep as read (healed and fused), in OpenCASCADE's BREP text without
