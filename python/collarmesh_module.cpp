@@ -147,8 +147,9 @@ py::dict result_dict(const cli::MeshRun& run, int order, const std::string& warn
   return d;
 }
 
-/// Runs the pipeline on `file` without the GIL; progress and cancellation through `kw`.
-py::dict run(const std::string& file, const py::kwargs& kw) {
+/// Runs the pipeline on `file` without the GIL; progress and cancellation through `kw`. Errors
+/// name the input `shown` where that is given (a BREP string's temporary file).
+py::dict run(const std::string& file, const py::kwargs& kw, const std::string& shown = "") {
   int order = 1;
   std::string output;
   cli::MeshOptions options = mesh_options(file, kw, order, output);
@@ -188,6 +189,15 @@ py::dict run(const std::string& file, const py::kwargs& kw) {
            (token && token->flag.load(std::memory_order_relaxed));
   };
 
+  // Raises `type` with `message`, the input named as the caller knows it.
+  auto raise = [&](PyObject* type, std::string message) {
+    for (std::size_t at = 0; !shown.empty() && (at = message.find(file, at)) != std::string::npos;
+         at += shown.size())
+      message.replace(at, file.size(), shown);
+    py::gil_scoped_acquire gil;
+    PyErr_SetString(type, message.c_str());
+    throw py::error_already_set();
+  };
   cli::MeshRun result;
   {
     py::gil_scoped_release nogil;
@@ -200,45 +210,26 @@ py::dict run(const std::string& file, const py::kwargs& kw) {
                                              : exporters::BoundaryMidside{});
       }
     } catch (const cli::MeshCancelled& e) {
-      if (!callback_error) {
-        py::gil_scoped_acquire gil;
-        PyErr_SetString(g_cancelled, (file + ": " + e.what()).c_str());
-        throw py::error_already_set();
-      }
+      if (!callback_error) raise(g_cancelled, file + ": " + e.what());
     } catch (const InputError& e) {
-      py::gil_scoped_acquire gil;
-      PyErr_SetString(g_input_error, e.what());
-      throw py::error_already_set();
+      raise(g_input_error, e.what());
     } catch (const cli::PlcInvalid& e) {
       const auto& issues = e.inspected.built.issues;
-      py::gil_scoped_acquire gil;
-      PyErr_SetString(g_input_error, (file + ": not a valid PLC (" + std::to_string(issues.size()) +
-                                      " problems); first: [" + issues.front().check + "] " +
-                                      issues.front().message)
-                                         .c_str());
-      throw py::error_already_set();
+      raise(g_input_error, file + ": not a valid PLC (" + std::to_string(issues.size()) +
+                               " problems); first: [" + issues.front().check + "] " +
+                               issues.front().message);
     } catch (const GroomLimitReached& e) {
-      py::gil_scoped_acquire gil;
-      PyErr_SetString(g_limit_reached, (file + ": " + e.what()).c_str());
-      throw py::error_already_set();
+      raise(g_limit_reached, file + ": " + e.what());
     } catch (const CollarLimitReached& e) {
-      py::gil_scoped_acquire gil;
-      PyErr_SetString(g_limit_reached, (file + ": " + e.what()).c_str());
-      throw py::error_already_set();
+      raise(g_limit_reached, file + ": " + e.what());
     } catch (const RefineLimitReached& e) {
-      py::gil_scoped_acquire gil;
-      PyErr_SetString(g_limit_reached, (file + ": " + e.what()).c_str());
-      throw py::error_already_set();
+      raise(g_limit_reached, file + ": " + e.what());
     } catch (const std::invalid_argument& e) {
-      py::gil_scoped_acquire gil;
-      PyErr_SetString(PyExc_ValueError, e.what());
-      throw py::error_already_set();
+      raise(PyExc_ValueError, e.what());
     } catch (const py::error_already_set&) {
       throw;
     } catch (const std::exception& e) {
-      py::gil_scoped_acquire gil;
-      PyErr_SetString(g_error, e.what());
-      throw py::error_already_set();
+      raise(g_error, e.what());
     }
   }
   if (callback_error) throw *callback_error;
@@ -264,7 +255,7 @@ py::dict run_brep(const std::string& brep, const py::kwargs& kw) {
     out << brep;
     if (!out) throw std::runtime_error("collarmesh.mesh_brep: cannot write " + path.string());
   }
-  return run(path.string(), kw);
+  return run(path.string(), kw, "BREP string");
 }
 
 } // namespace
@@ -337,10 +328,12 @@ Raises InputError (unreadable, malformed or invalid input), LimitReached, Cancel
         return d;
       },
       "defaults(): the options' defaults, as mesh() takes them (`collarmesh mesh`'s).");
-  m.def("mesh", &run, py::arg("path"),
-        (std::string("mesh(path, **options): mesh an input file (") +
-         importers::known_extensions() + ").\n" + kOptions)
-            .c_str());
+  m.def(
+      "mesh", [](const std::string& path, const py::kwargs& kw) { return run(path, kw); },
+      py::arg("path"),
+      (std::string("mesh(path, **options): mesh an input file (") + importers::known_extensions() +
+       ").\n" + kOptions)
+          .c_str());
   m.def("mesh_brep", &run_brep, py::arg("brep"),
         (std::string("mesh_brep(brep, **options): mesh a shape given as an OpenCASCADE BREP "
                      "string (FreeCAD: shape.exportBrepToString()).\n") +

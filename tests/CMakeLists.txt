@@ -87,3 +87,23 @@ if(TARGET collarmesh_python)
   set_tests_properties(python_module PROPERTIES ENVIRONMENT
     "PYTHONPATH=$<TARGET_FILE_DIR:collarmesh_python>;COLLARMESH_TEST_DATA=${COLLARMESH_TEST_DATA}")
 endif()
+
+# The FreeCAD workbench (freecad_mod/CollarMesh): CollarMeshFem.make_mesh and a CalculiX analysis
+# under freecadcmd, the command and its task panel in FreeCAD's GUI under Xvfb
+# (tests/freecad/run.sh gives FreeCAD a user folder of its own whose Mod/CollarMesh is the source).
+if(TARGET collarmesh_python)
+  set(freecad_tests ${CMAKE_CURRENT_SOURCE_DIR}/freecad)
+  add_test(NAME freecad_make_mesh
+    COMMAND bash ${freecad_tests}/run.sh $<TARGET_FILE_DIR:collarmesh_python>
+            ${freecad_tests}/test_make_mesh.py COLLARMESH_CORPUS=${COLLARMESH_CORPUS}
+            TEST_WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/freecad_make_mesh)
+  add_test(NAME freecad_cantilever_ccx
+    COMMAND bash ${freecad_tests}/run.sh $<TARGET_FILE_DIR:collarmesh_python>
+            ${freecad_tests}/test_cantilever_ccx.py
+            TEST_WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/freecad_cantilever_ccx)
+  add_test(NAME freecad_gui
+    COMMAND bash ${freecad_tests}/run.sh --gui $<TARGET_FILE_DIR:collarmesh_python>
+            ${freecad_tests}/test_gui.py TEST_WORKDIR=${CMAKE_CURRENT_BINARY_DIR}/freecad_gui)
+  set_tests_properties(freecad_make_mesh freecad_cantilever_ccx freecad_gui PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 1800)
+endif()

@@ -222,6 +222,11 @@ class Errors(unittest.TestCase):
         with self.assertRaisesRegex(collarmesh.InputError, "not a valid PLC"):
             collarmesh.mesh(os.path.join(DATA, "open-box.off"))
 
+    def test_bad_brep_string_is_named_so(self):
+        with self.assertRaisesRegex(collarmesh.InputError, "^BREP string: ") as caught:
+            collarmesh.mesh_brep("not a shape")
+        self.assertNotIn("shape.brep", str(caught.exception))
+
     def test_unknown_option(self):
         with self.assertRaisesRegex(TypeError, "unknown option 'mux'"):
             collarmesh.mesh(BAR, mux=2)

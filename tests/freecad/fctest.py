@@ -1,0 +1,109 @@
+# fctest: what the FreeCAD tests of the CollarMesh workbench share (tests/freecad/run.sh puts
+# this folder on PYTHONPATH): checks that print and collect failures, the exit status handed to
+# the runner, and the volumes of a Fem.FemMesh's tetrahedra computed here rather than by FreeCAD
+# (FemMesh.Volume counts only 10-node elements). Touches only $TEST_WORKDIR and the result file.
+import os
+import sys
+import traceback
+
+import numpy as np
+
+
+class Skip(Exception):
+    """Raised by a test that cannot run here (exit status 77)."""
+
+
+class Checks:
+    def __init__(self):
+        self.failures = []
+
+    def check(self, ok, what):
+        print("%s %s" % ("ok  " if ok else "FAIL", what), flush=True)
+        if not ok:
+            self.failures.append(what)
+        return ok
+
+
+def run(main):
+    """Runs main(checks), writes 0 (pass), 1 (fail) or 77 (skip) to $COLLARMESH_TEST_RESULT and
+    ends the process with it: os._exit, as a GUI would otherwise keep running."""
+    checks = Checks()
+    status = 1
+    try:
+        main(checks)
+        status = 1 if checks.failures else 0
+        if checks.failures:
+            print("%d check(s) failed:\n  %s" % (len(checks.failures),
+                                                  "\n  ".join(checks.failures)))
+    except Skip as reason:
+        print("SKIP: %s" % reason)
+        status = 77
+    except BaseException:
+        traceback.print_exc(file=sys.stdout)
+    finally:
+        with open(os.environ["COLLARMESH_TEST_RESULT"], "w") as result:
+            result.write("%d\n" % status)
+        sys.stdout.flush()
+        os._exit(status)
+
+
+def work_path(name):
+    return os.path.join(os.environ["TEST_WORKDIR"], name)
+
+
+# The edges of a tetrahedron in the order of the midside nodes 4..9 (SMESH's and VTK's).
+EDGES = ((0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3))
+
+
+def femmesh_tetrahedra(femmesh):
+    """(xyz, elements): xyz[node id] is a node's position, elements the volumes' node ids
+    (one row each, in FreeCAD's order). Raises ValueError for mixed element sizes."""
+    nodes = femmesh.Nodes  # with the mesh's Placement applied
+    xyz = np.zeros((max(nodes) + 1, 3))
+    for node, position in nodes.items():
+        xyz[node] = (position.x, position.y, position.z)
+    elements = [femmesh.getElementNodes(e) for e in femmesh.Volumes]
+    if len({len(e) for e in elements}) != 1:
+        raise ValueError("mixed volume elements")
+    return xyz, np.array(elements)
+
+
+# A quadrature rule exact for cubics on the tetrahedron (the Jacobian determinant of a 10-node
+# element is one): barycentric points and weights (summing to 1).
+CUBIC_RULE = ([(0.25, 0.25, 0.25, 0.25)] + [tuple(0.5 if i == k else 1 / 6 for i in range(4))
+                                            for k in range(4)],
+              [-0.8] + [0.45] * 4)
+
+
+def element_volumes(xyz, elements):
+    """Volume of each 4- or 10-node tetrahedron, positive when oriented as FreeCAD (SMESH) stores
+    it (the reverse of Abaqus/CalculiX, whose order FEM gets by swapping corners 0 and 1).
+    10-node elements: the integral of the Jacobian determinant of the quadratic map, exact for
+    midside nodes anywhere (collarmesh puts boundary ones on curved faces)."""
+    points, weights = CUBIC_RULE
+    volume = np.zeros(len(elements))
+    for barycentric, weight in zip(points, weights):
+        jacobian = np.einsum("mki,kj->mij", xyz[elements], shape_gradients(elements.shape[1],
+                                                                          barycentric))
+        volume -= weight * np.linalg.det(jacobian) / 6.0
+    return volume
+
+
+def shape_gradients(nodes, barycentric):
+    """(nodes, 3): gradients of the 4- or 10-node shape functions in the reference coordinates
+    (L1, L2, L3) at a point, for corners 0-3 and then the midside nodes of EDGES."""
+    d = np.array([(-1.0, -1.0, -1.0), (1.0, 0, 0), (0, 1.0, 0), (0, 0, 1.0)])  # dL0..dL3
+    if nodes == 4:
+        return d
+    L = barycentric
+    corners = [(4 * L[i] - 1) * d[i] for i in range(4)]
+    midsides = [4 * (L[i] * d[j] + L[j] * d[i]) for i, j in EDGES]
+    return np.array(corners + midsides)
+
+
+def midside_offset(xyz, elements):
+    """Largest distance of a 10-node element's midside node from its edge's midpoint."""
+    corners = xyz[elements[:, :4]]
+    offsets = [np.linalg.norm(xyz[elements[:, 4 + k]] - (corners[:, i] + corners[:, j]) / 2,
+                              axis=1).max() for k, (i, j) in enumerate(EDGES)]
+    return max(offsets)
