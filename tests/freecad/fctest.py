@@ -1,11 +1,13 @@
 # fctest: what the FreeCAD tests of the CollarMesh workbench share (tests/freecad/run.sh puts
 # this folder on PYTHONPATH): checks that print and collect failures, the exit status handed to
 # the runner, and the volumes of a Fem.FemMesh's tetrahedra computed here rather than by FreeCAD
-# (FemMesh.Volume counts only 10-node elements). Touches only $TEST_WORKDIR and the result file.
+# (FemMesh.Volume counts only 10-node elements), and the block with a hole two tests mesh.
+# Touches only $TEST_WORKDIR, the result file and the documents it is given.
 import os
 import sys
 import traceback
 
+import FreeCAD
 import numpy as np
 
 
@@ -45,6 +47,19 @@ def run(main):
             result.write("%d\n" % status)
         sys.stdout.flush()
         os._exit(status)
+
+
+def block_with_hole(doc):
+    """A Part::Cut of a block 40 x 20 x 10 and a through hole of radius 5 at its centre."""
+    block = doc.addObject("Part::Box", "Block")
+    block.Length, block.Width, block.Height = 40.0, 20.0, 10.0
+    hole = doc.addObject("Part::Cylinder", "Hole")
+    hole.Radius, hole.Height = 5.0, 10.0
+    hole.Placement.Base = FreeCAD.Vector(20, 10, 0)
+    part = doc.addObject("Part::Cut", "BlockWithHole")
+    part.Base, part.Tool = block, hole
+    doc.recompute()
+    return part
 
 
 def work_path(name):

@@ -93,14 +93,7 @@ def main(checks):
     checks.check(os.path.isfile(workbench.Icon), "icon %s" % workbench.Icon)
 
     doc = FreeCAD.newDocument("Gui")
-    block = doc.addObject("Part::Box", "Block")
-    block.Length, block.Width, block.Height = 40.0, 20.0, 10.0
-    hole = doc.addObject("Part::Cylinder", "Hole")
-    hole.Radius, hole.Height = 5.0, 10.0
-    hole.Placement.Base = FreeCAD.Vector(20, 10, 0)
-    part = doc.addObject("Part::Cut", "BlockWithHole")
-    part.Base, part.Tool = block, hole
-    doc.recompute()
+    part = fctest.block_with_hole(doc)
     shape_image = screenshot("shape.png")
 
     analysis = ObjectsFem.makeAnalysis(doc, "Analysis")

@@ -261,14 +261,7 @@ def main(checks):
             rows.append(row)
             doc.removeObject(obj.Name)
 
-    block = doc.addObject("Part::Box", "Block")
-    block.Length, block.Width, block.Height = 40.0, 20.0, 10.0
-    hole = doc.addObject("Part::Cylinder", "Hole")
-    hole.Radius, hole.Height = 5.0, 10.0
-    hole.Placement.Base = FreeCAD.Vector(20, 10, 0)
-    holed = doc.addObject("Part::Cut", "BlockWithHole")
-    holed.Base, holed.Tool = block, hole
-    doc.recompute()
+    holed = fctest.block_with_hole(doc)
     for order in (1, 2):
         obj, row = measure(checks, doc, "block 40x20x10, hole r 5", holed, order, 2.5,
                            Deflection=0.05)
