@@ -4,15 +4,10 @@
 #include "pipeline.hpp"
 #include "report.hpp"
 #include "tet_mesh_writer.hpp"
-#include "verify.hpp"
-
-#include "collarmesh/circumsphere.hpp"
-#include "collarmesh/collar.hpp"
 
 #include <fmt/format.h>
 
 #include <chrono>
-#include <cmath>
 #include <stdexcept>
 
 namespace collarmesh::cli {
