@@ -179,8 +179,9 @@ int main(int argc, char** argv) {
                    ".msh (Gmsh 4.1), .inp (Abaqus, CalculiX)")
       ->required();
   mesh->add_option("--order", mo.order,
-                   "Element order: 1 (4-node tetrahedra) or 2 (10-node, midside nodes at the "
-                   "edges' midpoints; for .inp, .msh and .vtu)")
+                   "Element order: 1 (4-node tetrahedra) or 2 (10-node, for .inp, .msh and .vtu; "
+                   "midside nodes at the edges' midpoints, on the true surface for curved faces "
+                   "of CAD input)")
       ->capture_default_str()
       ->check(CLI::Range(1, 2));
   mesh->add_flag("--json", json, "Print the full report as one JSON object");
