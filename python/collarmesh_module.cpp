@@ -117,11 +117,12 @@ py::array_t<std::int64_t> column(const std::vector<std::int32_t>& v) {
   return a;
 }
 
-py::dict result_dict(const cli::MeshRun& run, int order, const std::string& warning) {
+py::dict result_dict(const cli::MeshRun& run, int order, const exporters::BoundaryMidside& midside,
+                     const std::string& warning) {
   py::dict d;
   const TetMesh& mesh = run.mesh;
   if (order == 2) {
-    const auto q = exporters::second_order(mesh, cli::boundary_midside(run));
+    const auto q = exporters::second_order(mesh, midside);
     d["points"] = point_rows(q.points);
     d["tetrahedra"] = rows(q.tets);
     d["triangles"] = rows(q.triangles);
@@ -199,15 +200,15 @@ py::dict run(const std::string& file, const py::kwargs& kw, const std::string& s
     throw py::error_already_set();
   };
   cli::MeshRun result;
+  exporters::BoundaryMidside midside; // read from the B-rep once, for the file and the arrays
   {
     py::gil_scoped_release nogil;
     try {
       result = cli::run_mesh(options, hooks);
+      if (order == 2) midside = cli::boundary_midside(result);
       if (!output.empty()) {
         result.mesh.file = output;
-        exporters::write_tet_mesh(result.mesh, output, order,
-                                  order == 2 ? cli::boundary_midside(result)
-                                             : exporters::BoundaryMidside{});
+        exporters::write_tet_mesh(result.mesh, output, order, midside);
       }
     } catch (const cli::MeshCancelled& e) {
       if (!callback_error) raise(g_cancelled, file + ": " + e.what());
@@ -233,7 +234,7 @@ py::dict run(const std::string& file, const py::kwargs& kw, const std::string& s
     }
   }
   if (callback_error) throw *callback_error;
-  return result_dict(result, order, mu_warning(options.groom.params));
+  return result_dict(result, order, midside, mu_warning(options.groom.params));
 }
 
 /// A BREP string meshed through a file of its own, which the CAD reader's child process reads.
