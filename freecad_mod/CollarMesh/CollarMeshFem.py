@@ -39,6 +39,9 @@ PARAMETERS = (
      "(termination is guaranteed above 2)", 2.0, "mu"),
     ("App::PropertyLength", "MaxSize", "Meshing",
      "Longest edge of a tetrahedron (0: no bound)", 0.0, "max_size"),
+    ("App::PropertyInteger", "MaxPoints", "Meshing",
+     "Vertex guard: a run that would pass this many vertices stops with a report", 5000000,
+     "max_points"),
     ("App::PropertyLength", "Deflection", "Tessellation",
      "Chord deflection of the tessellation of curved faces (0: 0.2 % of the bounding box "
      "diagonal)", 0.0, "deflection"),
@@ -96,12 +99,15 @@ class CollarMeshObject:
                         "1st: 4-node tetrahedra; 2nd: 10-node, midside nodes on curved faces")
         obj.ElementOrder = list(ORDER_NAMES.values())
         obj.ElementOrder = ORDER_NAMES[1]
-        for prop_type, name, group, tooltip, default, _ in PARAMETERS:
-            obj.addProperty(prop_type, name, group, tooltip)
-            setattr(obj, name, default)
+        add_parameters(obj)
         obj.addProperty("App::PropertyMap", "Report", "Report",
                         "What collarmesh reported on the last run")
         obj.setEditorMode("Report", 1)  # read-only
+
+    # A document saved by an older workbench lacks the parameters added since: they get their
+    # defaults.
+    def onDocumentRestored(self, obj):
+        add_parameters(obj)
 
     # The proxy keeps no state: the properties are the object's state.
     def __getstate__(self):
@@ -109,6 +115,14 @@ class CollarMeshObject:
 
     def __setstate__(self, state):
         return None
+
+
+def add_parameters(obj):
+    """Adds to obj each parameter of PARAMETERS it lacks, with its default."""
+    for prop_type, name, group, tooltip, default, _ in PARAMETERS:
+        if name not in obj.PropertiesList:
+            obj.addProperty(prop_type, name, group, tooltip)
+            setattr(obj, name, default)
 
 
 def create_mesh_object(doc, shape_obj, mu=2.0, max_size=0.0, order=1, analysis=None,
@@ -174,9 +188,12 @@ def mesher_input(obj):
     # Faces or shells beside the solids (some STEP files have them) enclose no volume to mesh.
     shape = solids[0] if len(solids) == 1 else Part.makeCompound(solids)
     options = {"order": 2 if obj.ElementOrder == ORDER_NAMES[2] else 1}
-    for _, name, _, _, _, keyword in PARAMETERS:
+    for prop_type, name, _, _, _, keyword in PARAMETERS:
         value = getattr(obj, name)
-        options[keyword] = float(getattr(value, "Value", value))  # Quantity or float
+        if prop_type == "App::PropertyInteger":
+            options[keyword] = int(value)
+        else:
+            options[keyword] = float(getattr(value, "Value", value))  # Quantity or float
     # The BREP carries the shape's placement: the mesh comes out in document coordinates.
     return shape.exportBrepToString(), options
 

@@ -17,6 +17,7 @@ COMMANDS = ["CollarMesh_Mesh", "CollarMesh_RadiusEdge"]
 SPIN_BOXES = {
     "Mu": ("Radius-edge bound mu", 0.7, 10.0, 3, 0.1, "", ""),
     "MaxSize": ("Max element size", 0.0, 1e6, 3, 0.5, " mm", "no bound"),
+    "MaxPoints": ("Vertex guard", 1000.0, 2e9, 0, 1e6, " vertices", ""),
     "Deflection": ("Deflection", 0.0, 1e4, 4, 0.01, " mm", "relative"),
     "AngularDeflection": ("Angular deflection", 0.01, 1.5, 3, 0.05, " rad", ""),
     "Beta": ("beta", 2.0, 100.0, 3, 0.1, "", ""),
@@ -129,7 +130,8 @@ class MeshTaskPanel:
     def store_parameters(self):
         self.obj.ElementOrder = CollarMeshFem.ORDER_NAMES[self.order.currentIndex() + 1]
         for name, spin in self.spin_boxes.items():
-            setattr(self.obj, name, spin.value())
+            # A spin box without decimals edits an integer property (MaxPoints).
+            setattr(self.obj, name, int(spin.value()) if spin.decimals() == 0 else spin.value())
 
     def set_running(self, running):
         self.mesh_button.setEnabled(not running)

@@ -234,6 +234,17 @@ def check_errors(checks, doc):
     checks.check("PYTHONPATH" in message and len(doc.Objects) == objects,
                  "collarmesh missing: MesherUnavailable, no object left: %s" % message)
 
+    # The vertex guard is a property: a run past it raises LimitReached and leaves no object.
+    limit_reached = CollarMeshFem.import_mesher().LimitReached
+    try:
+        CollarMeshFem.make_mesh(doc, doc.getObject("Box"), max_size=1.0, MaxPoints=2000)
+        message = "no error"
+    except limit_reached as error:
+        message = str(error)
+    checks.check("vertex guard" in message and len(doc.Objects) == objects,
+                 "MaxPoints 2000 on the box at max size 1: LimitReached, no object left: %s"
+                 % message)
+
 
 def check_defaults(checks):
     """The workbench's parameter defaults are the module's."""
