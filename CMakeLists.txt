@@ -152,6 +152,11 @@ set(COLLARMESH_FREECAD_MOD_DIR "$ENV{HOME}/.local/share/FreeCAD/Mod"
 install(DIRECTORY freecad_mod/CollarMesh DESTINATION ${COLLARMESH_FREECAD_MOD_DIR}
         PATTERN __pycache__ EXCLUDE)
 
+# --- the benchmark's floor: CGAL's bulk Delaunay of a mesh's points (bench/run) -----------------
+add_executable(collarmesh_floor bench/floor.cpp)
+target_link_libraries(collarmesh_floor PRIVATE collarmesh_importers CGAL::CGAL CLI11::CLI11
+  nlohmann_json::nlohmann_json)
+
 # --- the bundled example part, made by the project itself ------------------------------------
 add_executable(make_example_bracket examples/make_bracket.cpp)
 target_include_directories(make_example_bracket SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})

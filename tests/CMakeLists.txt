@@ -81,6 +81,13 @@ add_test(NAME e2e_corpus_mesh
           ${COLLARMESH_CORPUS} ${CMAKE_CURRENT_BINARY_DIR}/e2e_corpus_mesh)
 set_tests_properties(e2e_corpus_mesh PROPERTIES TIMEOUT 2400 SKIP_RETURN_CODE 77)
 
+# The benchmark (bench/run) on small inputs: what its tables hold, not how fast anything is.
+add_test(NAME e2e_bench_run
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/bench_run.sh $<TARGET_FILE:collarmesh>
+          $<TARGET_FILE:collarmesh_floor> ${COLLARMESH_TEST_DATA}
+          ${CMAKE_CURRENT_BINARY_DIR}/e2e_bench_run)
+set_tests_properties(e2e_bench_run PROPERTIES SKIP_RETURN_CODE 77)
+
 # The Python module (python/), run by the interpreter it is built for.
 if(TARGET collarmesh_python)
   add_test(NAME python_module COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py)
