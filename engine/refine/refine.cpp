@@ -141,7 +141,7 @@ public:
     // rejected (as in phase 1), and a fill through the gap it leaves tags the domain away
     // (tests/data/hand-1143-cone.off: 4 such subfacets, and an empty domain without this scan).
     phase_ = "retag";
-    for (int round = 0; round < kSliverRounds; ++round) {
+    for (int round = 0; round < kRetagRounds; ++round) {
       const std::size_t before = dt_.size();
       if (edits_ != tagged_at_) rescan_and_conform(); // else the flat split's scan stands
       refine_domain();
@@ -660,7 +660,12 @@ private:
   // --- slivers ---------------------------------------------------------------------------------
 
   static constexpr int kSliverAttempts = 12;
-  static constexpr int kSliverRounds = 24;
+  // More rounds do not leave fewer slivers: at 24 rounds slit-1.smesh gets 393 sliver points
+  // and keeps 480 slivers, at 8 rounds 118 and 361 (the collar region's insertions make new
+  // ones there).
+  static constexpr int kSliverRounds = 8;
+  // Rounds of the final retagging (each refines what the fill's tags found poor).
+  static constexpr int kRetagRounds = 8;
   bool sliver(const CellVertices& cv, std::uint32_t tag, double* angle = nullptr) const {
     if (tag == 0 || member_.flat_on_facet(dt_, cv) != FlatCell::none) return false;
     const double a =
@@ -678,7 +683,7 @@ private:
   void remove_slivers() {
     phase_ = "slivers";
     std::map<CellVertices, int> tried;
-    for (int round = 0; round < 8; ++round) {
+    for (int round = 0; round < kSliverRounds; ++round) {
       std::vector<std::tuple<double, CellVertices, delaunay::Delaunay::CellRef>> found;
       dt_.for_each_cell(
           [&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef ref) {

@@ -14,7 +14,8 @@
 # Environment: COLLARMESH_CORPUS, the corpus folder (without it the STEP part is skipped);
 # COLLARMESH_ALL_STEP=1 meshes every single-solid part of $COLLARMESH_CORPUS/step instead of
 # tr8_bv1_ct.stp alone (hours: some take 15 minutes and more); COLLARMESH_STEP_FILES="a.stp b.step"
-# only those. Prints a table: part, order, tetrahedra, volumes, relative error, seconds.
+# only those; COLLARMESH_STEP_ORDERS="2" only that order of them. Prints a table: part, order,
+# tetrahedra, volumes, relative error, seconds.
 import os
 import sys
 import time
@@ -281,10 +282,12 @@ def main(checks):
 
     corpus = os.environ.get("COLLARMESH_CORPUS")
     if corpus:
+        # COLLARMESH_STEP_ORDERS="2" runs one order only (trj10's two take over an hour).
+        step_orders = [int(o) for o in os.environ.get("COLLARMESH_STEP_ORDERS", "1 2").split()]
         for name, solid in step_parts(corpus):
             part = doc.addObject("Part::Feature", "Step")
             part.Shape = solid
-            for order in (1, 2):
+            for order in step_orders:
                 try:
                     obj, row = measure(checks, doc, name, part, order, 0.0,
                                        no_slivers=name in STRICT_STEP)
