@@ -4,6 +4,8 @@
 # by `collarmesh verify`. One row per input: vertices, tetrahedra, fraction above mu (ours with
 # how many in the collar region and outside it), Delaunay / conforming verdicts, seconds, vertex ratio.
 # Usage: bench/tetgen_side_by_side.sh COLLARMESH WORKDIR INPUT... (timeout per run: $LIMIT, 300 s)
+# bench/run is the benchmark (rounds, medians, memory, the floor); this one-pass table stays for
+# the figures the READMEs quote from it, and for its split of tetrahedra above mu by the collar region.
 set -u
 cm=$1; work=$2; shift 2
 limit=${LIMIT:-300}
