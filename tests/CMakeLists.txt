@@ -81,6 +81,11 @@ add_test(NAME e2e_corpus_mesh
           ${COLLARMESH_CORPUS} ${CMAKE_CURRENT_BINARY_DIR}/e2e_corpus_mesh)
 set_tests_properties(e2e_corpus_mesh PROPERTIES TIMEOUT 2400 SKIP_RETURN_CODE 77)
 
+# Determinism: the same input and options give the same bytes in every output format.
+add_test(NAME e2e_determinism
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/determinism.sh $<TARGET_FILE:collarmesh>
+          ${COLLARMESH_TEST_DATA} ${COLLARMESH_CORPUS} ${CMAKE_CURRENT_BINARY_DIR}/e2e_determinism)
+
 # The benchmark (bench/run) on small inputs: what its tables hold, not how fast anything is.
 add_test(NAME e2e_bench_run
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/bench_run.sh $<TARGET_FILE:collarmesh>
