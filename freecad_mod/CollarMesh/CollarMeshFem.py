@@ -215,17 +215,28 @@ def femmesh_from_result(result):
     The triangles are face elements, as in FEM's Gmsh meshes; they are not put in groups:
     FEM reads any mesh group as data for its constraints and materials, by name."""
     femmesh = Fem.FemMesh()
-    # Fem.FemMesh has no bulk call in 0.20; this loop takes about 0.3 s for 20 000 tet10.
-    for node, (x, y, z) in enumerate(result["points"].tolist(), 1):
-        femmesh.addNode(x, y, z, node)
+    # Fem.FemMesh has no bulk call in 0.20; this loop takes about 0.3 s for 20 000 tet10. The
+    # arrays go to Python lists a block at a time: a list of all rows would hold a 28-byte int
+    # object and a pointer per entry, several GB on a part of ten million tetrahedra.
+    for first, rows in blocks(result["points"]):
+        for node, (x, y, z) in enumerate(rows.tolist(), first + 1):
+            femmesh.addNode(x, y, z, node)
     tetrahedra = result["tetrahedra"]
-    smesh_tetrahedra = tetrahedra[:, SMESH_FROM_VTK[tetrahedra.shape[1]]] + 1
-    for element, nodes in enumerate(smesh_tetrahedra.tolist(), 1):
-        femmesh.addVolume(nodes, element)  # a list: addVolume rejects tuples
+    order = SMESH_FROM_VTK[tetrahedra.shape[1]]
+    for first, rows in blocks(tetrahedra):
+        for element, nodes in enumerate((rows[:, order] + 1).tolist(), first + 1):
+            femmesh.addVolume(nodes, element)  # a list: addVolume rejects tuples
     first_face = len(tetrahedra) + 1
-    for element, nodes in enumerate((result["triangles"] + 1).tolist(), first_face):
-        femmesh.addFace(nodes, element)
+    for first, rows in blocks(result["triangles"]):
+        for element, nodes in enumerate((rows + 1).tolist(), first_face + first):
+            femmesh.addFace(nodes, element)
     return femmesh
+
+
+def blocks(array, size=65536):
+    """(index of the first row, rows) for consecutive blocks of a numpy array's rows."""
+    for first in range(0, len(array), size):
+        yield first, array[first:first + size]
 
 
 def report_summary(result):

@@ -72,15 +72,25 @@ EDGES = ((0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3))
 
 def femmesh_tetrahedra(femmesh):
     """(xyz, elements): xyz[node id] is a node's position, elements the volumes' node ids
-    (one row each, in FreeCAD's order). Raises ValueError for mixed element sizes."""
-    nodes = femmesh.Nodes  # with the mesh's Placement applied
-    xyz = np.zeros((max(nodes) + 1, 3))
-    for node, position in nodes.items():
+    (one row each, in FreeCAD's order). Raises ValueError for mixed element sizes. Reads the
+    mesh an element and a node at a time into numpy arrays: FemMesh.Nodes, a dict of Vectors,
+    and a list of every element's tuple cost GB on parts of millions of tetrahedra."""
+    volumes = femmesh.Volumes
+    elements = None
+    for row, element in enumerate(volumes):
+        nodes = femmesh.getElementNodes(element)
+        if elements is None:
+            elements = np.empty((len(volumes), len(nodes)), dtype=np.int32)
+        if len(nodes) != elements.shape[1]:
+            raise ValueError("mixed volume elements")
+        elements[row] = nodes
+    if elements is None:
+        return np.zeros((1, 3)), np.zeros((0, 4), dtype=np.int32)
+    xyz = np.zeros((elements.max() + 1, 3))
+    for node in np.unique(elements).tolist():
+        position = femmesh.getNodeById(node)  # with the mesh's Placement applied
         xyz[node] = (position.x, position.y, position.z)
-    elements = [femmesh.getElementNodes(e) for e in femmesh.Volumes]
-    if len({len(e) for e in elements}) != 1:
-        raise ValueError("mixed volume elements")
-    return xyz, np.array(elements)
+    return xyz, elements
 
 
 # A quadrature rule exact for cubics on the tetrahedron (the Jacobian determinant of a 10-node
@@ -90,18 +100,31 @@ CUBIC_RULE = ([(0.25, 0.25, 0.25, 0.25)] + [tuple(0.5 if i == k else 1 / 6 for i
               [-0.8] + [0.45] * 4)
 
 
-def element_volumes(xyz, elements):
+def element_volumes(xyz, elements, block=1 << 18):
     """Volume of each 4- or 10-node tetrahedron, positive when oriented as FreeCAD (SMESH) stores
     it (the reverse of Abaqus/CalculiX, whose order FEM gets by swapping corners 0 and 1).
     10-node elements: the integral of the Jacobian determinant of the quadratic map, exact for
-    midside nodes anywhere (collarmesh puts boundary ones on curved faces)."""
+    midside nodes anywhere (collarmesh puts boundary ones on curved faces). Computed a block of
+    elements at a time, so the node coordinates of all elements are never held at once."""
     points, weights = CUBIC_RULE
+    gradients = [shape_gradients(elements.shape[1], barycentric) for barycentric in points]
     volume = np.zeros(len(elements))
-    for barycentric, weight in zip(points, weights):
-        jacobian = np.einsum("mki,kj->mij", xyz[elements], shape_gradients(elements.shape[1],
-                                                                          barycentric))
-        volume -= weight * np.linalg.det(jacobian) / 6.0
+    for first in range(0, len(elements), block):
+        corners = xyz[elements[first:first + block]]
+        for gradient, weight in zip(gradients, weights):
+            jacobian = np.einsum("mki,kj->mij", corners, gradient)
+            volume[first:first + block] -= weight * np.linalg.det(jacobian) / 6.0
     return volume
+
+
+def longest_edges(xyz, elements, block=1 << 18):
+    """Length of each tetrahedron's longest corner-to-corner edge, a block at a time."""
+    longest = np.empty(len(elements))
+    for first in range(0, len(elements), block):
+        corners = xyz[elements[first:first + block, :4]]
+        longest[first:first + block] = np.max(
+            [np.linalg.norm(corners[:, i] - corners[:, j], axis=1) for i, j in EDGES], axis=0)
+    return longest
 
 
 def shape_gradients(nodes, barycentric):
@@ -116,9 +139,13 @@ def shape_gradients(nodes, barycentric):
     return np.array(corners + midsides)
 
 
-def midside_offset(xyz, elements):
+def midside_offset(xyz, elements, block=1 << 18):
     """Largest distance of a 10-node element's midside node from its edge's midpoint."""
-    corners = xyz[elements[:, :4]]
-    offsets = [np.linalg.norm(xyz[elements[:, 4 + k]] - (corners[:, i] + corners[:, j]) / 2,
-                              axis=1).max() for k, (i, j) in enumerate(EDGES)]
-    return max(offsets)
+    offset = 0.0
+    for first in range(0, len(elements), block):
+        rows = elements[first:first + block]
+        corners = xyz[rows[:, :4]]
+        offset = max([offset] + [
+            np.linalg.norm(xyz[rows[:, 4 + k]] - (corners[:, i] + corners[:, j]) / 2,
+                           axis=1).max() for k, (i, j) in enumerate(EDGES)])
+    return offset

@@ -80,10 +80,7 @@ def measure(checks, doc, part, shape_obj, order, max_size, no_slivers=True, **pr
     checks.check(volumes.min() > 0, "%s: every tetrahedron oriented as FreeCAD's: smallest volume "
                  "%.3g" % (label, volumes.min()))
     # Volume over that of the regular tetrahedron on the longest edge: 1 regular, 0 flat.
-    corners = xyz[elements[:, :4]]
-    longest = np.max([np.linalg.norm(corners[:, i] - corners[:, j], axis=1)
-                      for i in range(4) for j in range(i + 1, 4)], axis=0)
-    shape_quality = volumes * 6 * np.sqrt(2) / longest ** 3
+    shape_quality = volumes * 6 * np.sqrt(2) / fctest.longest_edges(xyz, elements) ** 3
     flat = int((shape_quality < 1e-6).sum())
     if no_slivers:
         checks.check(flat == 0, "%s: no tetrahedron flat (volume below 1e-6 of the regular one on "
@@ -102,7 +99,9 @@ def measure(checks, doc, part, shape_obj, order, max_size, no_slivers=True, **pr
                                                             obj.Report["midside_on_surface"]))
     box = shape.BoundBox
     box.enlarge(1e-9 * diagonal)
-    used = xyz[np.unique(elements)]
+    used = np.zeros(len(xyz), dtype=bool)
+    used[elements] = True
+    used = xyz[used]
     inside = all(box.isInside(FreeCAD.Vector(*p)) for p in (used.min(axis=0), used.max(axis=0)))
     checks.check(inside, "%s: nodes inside the shape's bounding box" % label)
     checks.check(error <= allowed, "%s: mesh volume %.10g, shape volume %.10g, |difference| %.3g "
