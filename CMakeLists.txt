@@ -109,6 +109,7 @@ target_link_libraries(collarmesh_refine PUBLIC collarmesh_collar collarmesh_doma
 
 add_library(collarmesh_exporters STATIC exporters/poly_writer.cpp exporters/vtu_writer.cpp
                                        exporters/tet_mesh_writer.cpp exporters/text_file.cpp
+                                       exporters/output_files.cpp
                                        exporters/second_order.cpp exporters/gmsh_writer.cpp
                                        exporters/abaqus_writer.cpp)
 target_include_directories(collarmesh_exporters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/exporters)
@@ -123,7 +124,7 @@ target_include_directories(collarmesh_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(collarmesh_pipeline PUBLIC collarmesh_importers collarmesh_exporters
                                                  collarmesh_refine nlohmann_json::nlohmann_json
                                           PRIVATE fmt::fmt)
-add_executable(collarmesh cli/main.cpp cli/mesh.cpp)
+add_executable(collarmesh cli/main.cpp cli/mesh.cpp cli/interrupt.cpp)
 target_link_libraries(collarmesh PRIVATE collarmesh_pipeline CLI11::CLI11 fmt::fmt)
 install(TARGETS collarmesh RUNTIME DESTINATION bin)
 

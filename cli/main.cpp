@@ -1,6 +1,7 @@
 // Command line: `collarmesh`, the subcommands and the exit codes.
 #include "groom.hpp"
 #include "inspect.hpp"
+#include "interrupt.hpp"
 #include "mesh.hpp"
 #include "report.hpp"
 #include "verify.hpp"
@@ -26,7 +27,9 @@ const char* kExitCodes = R"(Exit codes:
   5  invalid PLC: the file reads but violates Definition 2.1 (which elements, where)
   6  verdict failed: groom, an item of Theorem 4.2 does not hold on the groomed PLC; verify
      (and mesh --verify), the mesh is not Delaunay or does not conform to the input
-  7  stopped at a limit: the vertex guard (--max-points) ended the run)";
+  7  stopped at a limit: the vertex guard (--max-points, --max-vertices) ended the run
+  8  stopped at the time limit (mesh --time-limit); nothing is written
+  130, 143  interrupted by Ctrl-C (SIGINT) or SIGTERM; no output file is left, whole or in part)";
 
 const char* kWeldHelp =
     "Points closer than this fraction of the diagonal are one point (default 1e-10; for "
@@ -92,6 +95,7 @@ int code(ExitCode c) {
 } // namespace
 
 int main(int argc, char** argv) {
+  collarmesh::cli::install_interrupt_handlers();
   CLI::App app{"collarmesh: conforming Delaunay tetrahedral meshes of CAD parts, surface meshes "
                "and PLCs, after \"Robust three dimensional Delaunay refinement\"."};
   app.footer(kExitCodes);
@@ -206,10 +210,16 @@ int main(int argc, char** argv) {
                    "(0: not tried)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 30.0));
-  mesh->add_option("--max-points", mo.refine.max_points,
+  mesh->add_option("--max-points,--max-vertices", mo.refine.max_points,
                    "Vertex guard: stop (exit 7) when the mesh would pass this many vertices")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  mesh->add_option("--time-limit", mo.time_limit,
+                   "Stop (exit 8, nothing written) when meshing has taken this many seconds "
+                   "(0: no limit); checked about four times a second while grooming, refining "
+                   "and verifying")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   add_parameter_options(mesh, mo.groom.params);
   add_import_options(mesh, mo.groom.inspect, merge, no_merge);
 

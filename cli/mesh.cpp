@@ -1,6 +1,7 @@
 // Command line: `collarmesh mesh` (see mesh.hpp).
 #include "mesh.hpp"
 
+#include "interrupt.hpp"
 #include "pipeline.hpp"
 #include "report.hpp"
 #include "tet_mesh_writer.hpp"
@@ -27,18 +28,26 @@ int mesh_command(MeshOptions options, bool as_json) {
     return static_cast<int>(ExitCode::usage);
   }
   PipelineHooks hooks;
-  if (progress)
-    hooks.progress = [](const PipelineProgress& p) {
-      if (p.total)
-        fmt::print(stderr, "\r{}: {:.0f}% of {}, {:.0f} s \033[K", p.stage,
-                   100.0 * double(p.points) / double(p.total), p.total, p.seconds);
-      else if (p.queued)
-        fmt::print(stderr, "\r{}: {} vertices, {} queued, {:.0f} s \033[K", p.stage, p.points,
-                   p.queued, p.seconds);
-      else
-        fmt::print(stderr, "\r{}: {} points, {:.0f} s \033[K", p.stage, p.points, p.seconds);
-      std::fflush(stderr);
-    };
+  PipelineProgress last; // where the run was at its last report, for a stop's report
+  hooks.progress = [&last, progress](const PipelineProgress& p) {
+    last = p;
+    if (!progress) return;
+    if (p.total)
+      fmt::print(stderr, "\r{}: {:.0f}% of {}, {:.0f} s \033[K", p.stage,
+                 100.0 * double(p.points) / double(p.total), p.total, p.seconds);
+    else if (p.queued)
+      fmt::print(stderr, "\r{}: {} vertices, {} queued, {:.0f} s \033[K", p.stage, p.points,
+                 p.queued, p.seconds);
+    else
+      fmt::print(stderr, "\r{}: {} points, {:.0f} s \033[K", p.stage, p.points, p.seconds);
+    std::fflush(stderr);
+  };
+  const auto deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                 std::chrono::duration<double>(options.time_limit));
+  auto past_deadline = [&] {
+    return options.time_limit > 0 && std::chrono::steady_clock::now() >= deadline;
+  };
+  hooks.cancelled = [&] { return interrupt_signal() != 0 || past_deadline(); };
   auto end_line = [&] {
     if (progress) fmt::print(stderr, "\r\033[K");
   };
@@ -58,9 +67,40 @@ int mesh_command(MeshOptions options, bool as_json) {
     fmt::print(stderr, "collarmesh: {}: {}. Raise --max-points to go on.\n", file, what);
     return static_cast<int>(ExitCode::limit_reached);
   };
+  // Ctrl-C or the time limit, seen at a report: nothing is written. With --json the report of
+  // where the run was goes to stdout as the vertex guard's does.
+  auto stopped = [&](const std::string& stage) {
+    end_line();
+    const int signal = interrupt_signal();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (as_json) {
+      json j;
+      j["file"] = file;
+      j["stopped"] = {{"reason", signal ? "interrupted" : "time limit"},
+                      {"stage", stage},
+                      {"points", last.points},
+                      {"seconds", seconds}};
+      if (!signal) j["stopped"]["time_limit"] = options.time_limit;
+      std::puts(j.dump(2).c_str());
+    }
+    if (signal) {
+      fmt::print(stderr, "collarmesh: {}: interrupted during {}, at {} points; nothing written\n",
+                 file, stage, last.points);
+      return 128 + signal;
+    }
+    fmt::print(stderr,
+               "collarmesh: {}: the time limit of {:g} s ended the run during {}, at {} points, "
+               "after {:.1f} s; nothing written. Raise --time-limit to go on.\n",
+               file, options.time_limit, stage, last.points, seconds);
+    return static_cast<int>(ExitCode::time_limit);
+  };
   MeshRun run;
   try {
+    const InterruptPolled polled;
     run = run_mesh(options, hooks);
+  } catch (const MeshCancelled& e) {
+    return stopped(e.stage());
   } catch (const std::invalid_argument& e) {
     end_line();
     fmt::print(stderr, "collarmesh: error: inconsistent parameters: {}\n", e.what());
@@ -85,6 +125,9 @@ int mesh_command(MeshOptions options, bool as_json) {
     end_line();
     throw;
   }
+  // From here a signal ends the process at once (removing what is half written); one that came
+  // after the run's last check still means nothing is written.
+  if (interrupt_signal()) return stopped(last.stage);
   end_line();
   run.mesh.file = options.output;
   exporters::write_tet_mesh(run.mesh, options.output, options.order,

@@ -19,7 +19,8 @@ struct MeshOptions {
   std::string output; ///< .mesh, .node (with .ele, .face), .vtu, .msh, .inp
   int order = 1;      ///< element order of the file: 1, or 2 (10-node tetrahedra)
   RefineOptions refine;
-  bool verify = false; ///< check the result as `collarmesh verify` does
+  bool verify = false;   ///< check the result as `collarmesh verify` does
+  double time_limit = 0; ///< seconds from the start; 0: none. Past it the run stops (exit 8)
 };
 
 /// The whole subcommand; returns the exit code.

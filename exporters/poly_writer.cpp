@@ -1,6 +1,8 @@
 // Exporters: TetGen .poly writer for a PLC.
 #include "poly_writer.hpp"
 
+#include "output_files.hpp"
+
 #include <fmt/format.h>
 #include <fmt/os.h>
 
@@ -70,10 +72,9 @@ void write_poly(const Plc& plc, const std::string& path, const std::string& comm
                    g.at.z, g.attribute, g.max_volume);
   }
 
-  std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (!file) throw std::runtime_error(path + ": cannot open for writing");
-  const bool ok = std::fwrite(s.data(), 1, s.size(), file) == s.size();
-  if (std::fclose(file) != 0 || !ok) throw std::runtime_error(path + ": write failed");
+  TextFile file(path);
+  std::fwrite(s.data(), 1, s.size(), file.get());
+  file.close(); // checks that the whole of s was written
 }
 
 } // namespace collarmesh::exporters

@@ -56,6 +56,7 @@ void write_medit_mesh(const TetMesh& m, const std::string& path) {
 
 void write_tetgen_mesh(const TetMesh& m, const std::string& path) {
   const std::string stem = stem_of(path);
+  OutputBatch batch; // the three files appear together
   {
     TextFile out(stem + ".node");
     fmt::print(out.get(), "# written by collarmesh\n{} 3 0 0\n", m.points.size());
@@ -88,6 +89,7 @@ void write_tetgen_mesh(const TetMesh& m, const std::string& path) {
     }
     out.close();
   }
+  batch.commit();
 }
 
 void write_vtu_mesh(const TetMesh& m, const std::string& path, int order,

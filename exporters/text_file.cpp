@@ -9,21 +9,6 @@
 
 namespace collarmesh::exporters {
 
-TextFile::TextFile(const std::string& path) : path_(path), f_(std::fopen(path.c_str(), "w")) {
-  if (!f_) throw std::runtime_error(fmt::format("cannot write {}", path));
-}
-
-TextFile::~TextFile() {
-  if (f_) std::fclose(f_);
-}
-
-void TextFile::close() {
-  const bool ok = std::ferror(f_) == 0;
-  const bool closed = std::fclose(f_) == 0;
-  f_ = nullptr;
-  if (!ok || !closed) throw std::runtime_error(fmt::format("error writing {}", path_));
-}
-
 std::string region_name(std::int32_t region) {
   return fmt::format("Region{}", region);
 }

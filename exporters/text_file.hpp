@@ -1,6 +1,8 @@
-// Exporters: what the text writers share: a file opened for writing and checked when closed,
-// the names of regions and facet markers in FEM formats, and the element face of a triangle.
+// Exporters: what the text writers share: the output file (output_files.hpp), the names of
+// regions and facet markers in FEM formats, and the element face of a triangle.
 #pragma once
+
+#include "output_files.hpp"
 
 #include "collarmesh/tet_mesh.hpp"
 
@@ -12,22 +14,6 @@
 #include <vector>
 
 namespace collarmesh::exporters {
-
-/// A file opened for writing, closed (and checked) by close(); the destructor only closes.
-class TextFile {
-public:
-  explicit TextFile(const std::string& path);
-  ~TextFile();
-  TextFile(const TextFile&) = delete;
-  TextFile& operator=(const TextFile&) = delete;
-  std::FILE* get() const { return f_; }
-  /// Throws std::runtime_error naming the file if anything written was lost.
-  void close();
-
-private:
-  std::string path_;
-  std::FILE* f_;
-};
 
 /// The name of region `region` in a FEM file: "Region<id>".
 std::string region_name(std::int32_t region);

@@ -1,6 +1,8 @@
 // Export: the .vtu writer (see vtu_writer.hpp).
 #include "vtu_writer.hpp"
 
+#include "output_files.hpp"
+
 #include <fmt/format.h>
 
 #include <cstdio>
@@ -26,8 +28,8 @@ void write_vtu(const VtuGrid& g, const std::string& path) {
       if (id >= g.points.size())
         throw std::invalid_argument(
             fmt::format("vtu: a cell uses point {} of {}", id, g.points.size()));
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error(fmt::format("cannot write {}", path));
+  TextFile out(path);
+  std::FILE* f = out.get();
   fmt::print(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" "
                 "byte_order=\"LittleEndian\">\n  <UnstructuredGrid>\n");
   fmt::print(f, "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", g.points.size(),
@@ -83,8 +85,7 @@ void write_vtu(const VtuGrid& g, const std::string& path) {
     fmt::print(f, "{}\n", static_cast<int>(c.first));
   fmt::print(f, "        </DataArray>\n      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n"
                 "</VTKFile>\n");
-  const bool ok = std::ferror(f) == 0;
-  if (std::fclose(f) != 0 || !ok) throw std::runtime_error(fmt::format("error writing {}", path));
+  out.close();
 }
 
 } // namespace collarmesh::exporters

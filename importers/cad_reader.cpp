@@ -103,6 +103,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
@@ -2128,8 +2129,14 @@ bool write_all(int fd, const std::uint8_t* data, std::size_t size) {
 
 /// The child's whole life: read, tessellate, build, send, exit. Never returns.
 [[noreturn]] void child_main(int fd, const std::string& path, CadFormat format,
-                             const ReadOptions& options) {
+                             const ReadOptions& options, pid_t parent) {
   ::signal(SIGPIPE, SIG_IGN); // a parent gone away is seen as a write error
+  // Ctrl-C and SIGTERM are the parent's to answer (the command line stops at its next check or
+  // ends at once); the child ends with its parent, however the parent ends.
+  ::signal(SIGINT, SIG_IGN);
+  ::signal(SIGTERM, SIG_IGN);
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(1); // the parent ended before prctl
   // Some OpenCASCADE readers print to stdout; collarmesh's stdout belongs to its user.
   int devnull = ::open("/dev/null", O_WRONLY);
   if (devnull >= 0) {
@@ -2268,11 +2275,12 @@ SurfaceSoup read_cad(const std::string& path, const ReadOptions& options) {
   Fd read_end(fds[0]), write_end(fds[1]);
   std::fflush(nullptr); // the child must not inherit unflushed output and write it twice
   std::cout.flush();
+  const pid_t parent = ::getpid();
   pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error(fmt::format("read_cad: fork: {}", std::strerror(errno)));
   if (pid == 0) {
     ::close(fds[0]);
-    child_main(fds[1], path, format, options);
+    child_main(fds[1], path, format, options, parent);
   }
   Child child(pid);
   write_end.reset();

@@ -54,6 +54,7 @@ collarmesh_unit_test(test_encroach collarmesh_refine)
 collarmesh_unit_test(test_domain collarmesh_domain collarmesh_groom collarmesh_importers)
 collarmesh_unit_test(test_refine collarmesh_refine collarmesh_importers)
 collarmesh_unit_test(test_export_mesh collarmesh_exporters collarmesh_importers fmt::fmt)
+collarmesh_unit_test(test_export_output_files collarmesh_exporters)
 add_test(NAME e2e_mesh_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/mesh_cli.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_mesh)
@@ -82,6 +83,9 @@ add_test(NAME e2e_corpus_mesh
 set_tests_properties(e2e_corpus_mesh PROPERTIES TIMEOUT 2400 SKIP_RETURN_CODE 77)
 
 # Determinism: the same input and options give the same bytes in every output format.
+add_test(NAME e2e_limits_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/limits_cli.sh $<TARGET_FILE:collarmesh>
+          ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_limits)
 add_test(NAME e2e_determinism
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/determinism.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_TEST_DATA} ${COLLARMESH_CORPUS} ${CMAKE_CURRENT_BINARY_DIR}/e2e_determinism)

@@ -16,6 +16,8 @@ enum class ExitCode : int {
   invalid_plc = 5, ///< the file reads, but is not a valid PLC (which elements, where)
   // 6 is the groom command's failed verdict (cli/groom.hpp)
   limit_reached = 7, ///< a run stopped at a limit the user can raise (the vertex guard)
+  time_limit = 8,    ///< a run stopped at the time limit the user gave (`--time-limit`)
+  // 130 and 143: interrupted by SIGINT (Ctrl-C) or SIGTERM (cli/interrupt.hpp)
 };
 
 enum class ErrorKind { unreadable, malformed, invalid_plc };
