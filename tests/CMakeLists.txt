@@ -86,6 +86,9 @@ set_tests_properties(e2e_corpus_mesh PROPERTIES TIMEOUT 2400 SKIP_RETURN_CODE 77
 add_test(NAME e2e_limits_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/limits_cli.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_limits)
+add_test(NAME e2e_bad_input_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/bad_input_cli.sh $<TARGET_FILE:collarmesh>
+          ${CMAKE_CURRENT_BINARY_DIR}/e2e_bad_input ${COLLARMESH_CORPUS})
 add_test(NAME e2e_determinism
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/determinism.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_TEST_DATA} ${COLLARMESH_CORPUS} ${CMAKE_CURRENT_BINARY_DIR}/e2e_determinism)
