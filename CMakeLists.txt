@@ -13,8 +13,31 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(COLLARMESH_BUILD_TESTS "Build the test suite" ON)
+# Sanitized builds (issue 7): ASan and UBSan on everything, for the test suite (.ci/run's
+# sanitized pass); the fuzz targets of fuzz/ need clang and add libFuzzer's coverage.
+option(COLLARMESH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(COLLARMESH_FUZZ "Build the libFuzzer targets of fuzz/ (clang; implies the sanitizers)" OFF)
 
 add_compile_options(-Wall -Wextra)
+if(COLLARMESH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "COLLARMESH_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  set(COLLARMESH_SANITIZE ON)
+endif()
+if(COLLARMESH_SANITIZE)
+  # Clang, for its ignorelist: UBSan findings in the libraries' code (tests/sanitizer/) are
+  # theirs; everywhere else UB aborts (no recovery), so that a test or a fuzz run fails on it.
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "COLLARMESH_SANITIZE needs clang (its sanitizer ignorelist): "
+                        "-DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/tests/sanitizer/ignorelist.txt
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # CGAL: exact predicates, 2D/3D triangulations, AABB trees, box intersection.
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
@@ -129,7 +152,11 @@ target_link_libraries(collarmesh PRIVATE collarmesh_pipeline CLI11::CLI11 fmt::f
 install(TARGETS collarmesh RUNTIME DESTINATION bin)
 
 # --- python/: the module `collarmesh` for /usr/bin/python3 (FreeCAD's interpreter) -----------
-if(pybind11_FOUND AND Python3_Development_FOUND)
+if(COLLARMESH_SANITIZE)
+  # A sanitized extension module cannot load into the interpreter, which is not: the sanitized
+  # build leaves out the module, and with it the Python and FreeCAD tests.
+  message(STATUS "COLLARMESH_SANITIZE: the Python module and its tests are not built")
+elseif(pybind11_FOUND AND Python3_Development_FOUND)
   pybind11_add_module(collarmesh_python NO_EXTRAS python/collarmesh_module.cpp)
   set_target_properties(collarmesh_python PROPERTIES OUTPUT_NAME collarmesh
                                                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
@@ -167,6 +194,9 @@ target_link_libraries(make_example_bracket PRIVATE TKernel TKMath TKG3d TKBRep T
 if(COLLARMESH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(COLLARMESH_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 # The groomer decides collinearity of input segments with CGAL's exact predicate.
 target_link_libraries(collarmesh_groom PRIVATE CGAL::CGAL)

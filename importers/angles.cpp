@@ -186,7 +186,7 @@ AngleReport measure_angles(const Plc& plc, const std::vector<FacetTriangulation>
           if (!fresh) b->second = std::min(b->second, a);
         }
         for (const auto& [f, a] : best)
-          c.add(a, P[z], [&] {
+          c.add(a, P[z], [&, f = f] { // init-captures: C++17 lambdas cannot capture a binding
             return fmt::format("{} and {} at point {}", seg_name(s), describe_facet(plc, f), z);
           });
       }
@@ -209,7 +209,7 @@ AngleReport measure_angles(const Plc& plc, const std::vector<FacetTriangulation>
       for (std::size_t i = 0; i < list.size(); ++i)
         for (std::size_t j = i + 1; j < list.size(); ++j) {
           if (list[i].first == list[j].first) continue;
-          c.add(angle_between(w[i], w[j]), midpoint(P[a], P[b]), [&] {
+          c.add(angle_between(w[i], w[j]), midpoint(P[a], P[b]), [&, &list = list, key = key] {
             return fmt::format("{} and {} along {}", describe_facet(plc, list[i].first),
                                describe_facet(plc, list[j].first), seg_name(segment_of[key]));
           });
@@ -244,7 +244,7 @@ AngleReport measure_angles(const Plc& plc, const std::vector<FacetTriangulation>
           if (!fresh) b->second = std::min(b->second, a);
         }
       for (const auto& [pair, a] : best)
-        c.add(a, P[z], [&] {
+        c.add(a, P[z], [&, &pair = pair] {
           return fmt::format("{} and {} at point {} (they share no segment there)",
                              describe_facet(plc, pair.first), describe_facet(plc, pair.second), z);
         });

@@ -2136,6 +2136,10 @@ bool write_all(int fd, const std::uint8_t* data, std::size_t size) {
   ::signal(SIGINT, SIG_IGN);
   ::signal(SIGTERM, SIG_IGN);
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  // A crash here is the parent's to report ("OpenCASCADE's reader crashed"): no handler the
+  // parent had (a sanitizer's, libFuzzer's, FreeCAD's) runs in the child.
+  for (int crash : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT})
+    ::signal(crash, SIG_DFL);
   if (::getppid() != parent) ::_exit(1); // the parent ended before prctl
   // Some OpenCASCADE readers print to stdout; collarmesh's stdout belongs to its user.
   int devnull = ::open("/dev/null", O_WRONLY);

@@ -622,6 +622,23 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       // region touching itself) is split there into simple loops, so that each hole is a loop
       // of its own and gets its hole point.
       loops = split_at_repeated_corners(loops);
+      if (loops.empty()) {
+        // The members' edges all cancel: two of them cover the same area, as a duplicate
+        // polygon does, and their union has no boundary to be a facet. Each stays a facet of
+        // its own, for the validation to name (fuzz_read_obj found it: tests/data/fuzz/).
+        rep.polygons_merged -= members.size();
+        for (auto m : members) {
+          Facet alone = facet;
+          alone.input_polygons = {work[m].origin};
+          alone.polygons = work[m].loops;
+          alone.holes = soup.polygons[work[m].origin].hole_points;
+          for (const auto& l : alone.polygons)
+            for (PointId v : l)
+              used_point[v] = boundary_point[v] = 1;
+          plc.facets.push_back(std::move(alone));
+        }
+        continue;
+      }
       // The outer loop has the largest positive area about the normal; the others are holes.
       std::vector<double> area(loops.size());
       for (std::size_t i = 0; i < loops.size(); ++i) {

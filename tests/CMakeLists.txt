@@ -89,6 +89,9 @@ add_test(NAME e2e_limits_cli
 add_test(NAME e2e_bad_input_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/bad_input_cli.sh $<TARGET_FILE:collarmesh>
           ${CMAKE_CURRENT_BINARY_DIR}/e2e_bad_input ${COLLARMESH_CORPUS})
+add_test(NAME e2e_fuzz_regressions
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/fuzz_regressions.sh $<TARGET_FILE:collarmesh>
+          ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_fuzz_regressions)
 add_test(NAME e2e_determinism
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/determinism.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_TEST_DATA} ${COLLARMESH_CORPUS} ${CMAKE_CURRENT_BINARY_DIR}/e2e_determinism)

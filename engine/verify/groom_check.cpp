@@ -443,9 +443,12 @@ GroomVerdict check(const GroomedPlc& g, const Parameters& p, double theta11_deg,
       const double l = std::min(len[i - 1], len[i]);
       const double need = (between_nonend ? p.gamma_n : p.gamma_e) * l;
       // the nearest point not collinear to the segment
-      const auto [dq, wq] = search->nearest(gs.points[i], 2 * need, [&](std::size_t q) {
+      // (not a structured binding: C++17 lambdas, clang's among them, cannot capture one)
+      const auto nearest = search->nearest(gs.points[i], 2 * need, [&](std::size_t q) {
         return line_dist(allx[q], a, b) > 1e-12 * slen;
       });
+      const double dq = nearest.first;
+      const std::size_t wq = nearest.second;
       const double worst = dq < HUGE_VAL ? need / dq : 0;
       record(v.isolation, worst, [&] {
         return fmt::format("point {} of segment {} at {} ({}, l = {:.6g}): point {} at distance "
@@ -485,7 +488,7 @@ GroomVerdict check(const GroomedPlc& g, const Parameters& p, double theta11_deg,
     });
     // (a)
     // the nearest point not on p's segments
-    const auto [dq, wq] = search->nearest(x, 2 * p.gamma_p * dmax, [&](std::size_t q) {
+    const auto nearest = search->nearest(x, 2 * p.gamma_p * dmax, [&](std::size_t q) {
       bool on = false;
       if (all[q].segment >= 0)
         on = std::find(incident[pi].begin(), incident[pi].end(), std::size_t(all[q].segment)) !=
@@ -495,6 +498,8 @@ GroomVerdict check(const GroomedPlc& g, const Parameters& p, double theta11_deg,
           on = on || plc.segments[s].a == all[q].index || plc.segments[s].b == all[q].index;
       return !on;
     });
+    const double dq = nearest.first;
+    const std::size_t wq = nearest.second;
     const double worst = dq < HUGE_VAL ? p.gamma_p * dmax / dq : 0;
     record(v.input_isolation, worst, [&] {
       return fmt::format("input point {} at {}: point {} at distance {:.6g}, needed at least "
