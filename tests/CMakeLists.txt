@@ -89,6 +89,10 @@ add_test(NAME e2e_limits_cli
 add_test(NAME e2e_bad_input_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/bad_input_cli.sh $<TARGET_FILE:collarmesh>
           ${CMAKE_CURRENT_BINARY_DIR}/e2e_bad_input ${COLLARMESH_CORPUS})
+if(COLLARMESH_SANITIZE)
+  set_tests_properties(e2e_bad_input_cli PROPERTIES ENVIRONMENT
+    "COLLARMESH_TEST_ULIMIT=0;ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:max_allocation_size_mb=4000:allocator_may_return_null=1")
+endif()
 add_test(NAME e2e_fuzz_regressions
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/fuzz_regressions.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_fuzz_regressions)

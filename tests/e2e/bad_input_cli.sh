@@ -116,10 +116,13 @@ mkdir a-folder.off
 # bad FILE CODE PATTERN WHAT: inspect FILE exits CODE, and stderr matches the extended regular
 # expression PATTERN (which starts with the file and its line where the format has lines).
 # Each run is bounded: 60 s and 4 GB of address space, so that a reader allocating what a huge
-# count declares fails (exit 1, "out of memory") instead of passing.
+# count declares fails (exit 1, "out of memory") instead of passing. Under ASan, which reserves
+# terabytes of address space for its shadow, the sanitized build sets COLLARMESH_TEST_ULIMIT=0
+# and ASan's allocator refuses more than 4 GB itself (max_allocation_size_mb).
 bad() {
   local file=$1 want=$2 pattern=$3 what=$4
-  ( ulimit -v 4000000; timeout 60 "$cm" inspect "$file" ) >out.txt 2>err.txt; local got=$?
+  ( [ "${COLLARMESH_TEST_ULIMIT:-1}" = 0 ] || ulimit -v 4000000
+    timeout 60 "$cm" inspect "$file" ) >out.txt 2>err.txt; local got=$?
   if [ "$got" != "$want" ]; then
     echo "FAIL: $what ($file): exit $got, expected $want: $(head -c 400 err.txt)"; fail=1
   elif ! grep -Eq -- "$pattern" err.txt; then
