@@ -42,11 +42,11 @@ int mesh_command(MeshOptions options, bool as_json) {
       fmt::print(stderr, "\r{}: {} points, {:.0f} s \033[K", p.stage, p.points, p.seconds);
     std::fflush(stderr);
   };
+  // A limit past 1e9 s (30 years) is none, and would overflow the clock's nanoseconds.
+  const bool timed = options.time_limit > 0 && options.time_limit < 1e9;
   const auto deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                 std::chrono::duration<double>(options.time_limit));
-  auto past_deadline = [&] {
-    return options.time_limit > 0 && std::chrono::steady_clock::now() >= deadline;
-  };
+                                 std::chrono::duration<double>(timed ? options.time_limit : 0));
+  auto past_deadline = [&] { return timed && std::chrono::steady_clock::now() >= deadline; };
   hooks.cancelled = [&] { return interrupt_signal() != 0 || past_deadline(); };
   auto end_line = [&] {
     if (progress) fmt::print(stderr, "\r\033[K");

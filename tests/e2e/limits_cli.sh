@@ -47,6 +47,7 @@ check out.txt 'd["stopped"]["reason"] == "time limit" and d["stopped"]["time_lim
 nothing_left timed.vtu
 expect 0 "--time-limit 600 on a short run" -- "$cm" mesh "$box" -o short.mesh --time-limit 600
 [ -s short.mesh ] || { echo "FAIL: short.mesh not written"; fail=1; }
+expect 0 "--time-limit 1e300 (no limit, no overflow of the clock)" -- "$cm" mesh "$box" -o huge.mesh --time-limit 1e300
 expect 2 "--time-limit -1" -- "$cm" mesh "$box" -o x.mesh --time-limit -1
 
 # Ctrl-C while meshing: the run stops at its next check.
