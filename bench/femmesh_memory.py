@@ -40,7 +40,7 @@ status("start")
 result = CollarMeshFem.run_mesher(brep, options)
 status("meshed: %d tetrahedra" % len(result["tetrahedra"]))
 femmesh = CollarMeshFem.femmesh_from_result(result)
-del result
+del result  # as apply_result drops the arrays before the property copies the FemMesh
 status("FemMesh built")
 obj.FemMesh = femmesh  # PropertyFemMesh copies it
 del femmesh

@@ -205,9 +205,18 @@ def run_mesher(brep, options, progress=None, cancel=None):
 
 
 def apply_result(obj, result):
-    """Stores run_mesher's result in obj: the FemMesh and the Report."""
-    obj.FemMesh = femmesh_from_result(result)
+    """Stores run_mesher's result in obj: the FemMesh and the Report. Takes the mesh arrays out of
+    result once the FemMesh holds them: setting the property copies the FemMesh, and on a large
+    part the arrays beside two FemMeshes decide whether it fits in memory."""
+    femmesh = femmesh_from_result(result)
     obj.Report = report_summary(result)
+    for key in MESH_ARRAYS:
+        result.pop(key, None)
+    obj.FemMesh = femmesh
+
+
+# The arrays of a result that femmesh_from_result reads; apply_result drops them.
+MESH_ARRAYS = ("points", "tetrahedra", "triangles", "regions", "triangle_markers")
 
 
 def femmesh_from_result(result):
