@@ -560,7 +560,6 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       facet.polygons = work[seed].loops;
       facet.holes = sp.hole_points;
     } else {
-      rep.polygons_merged += members.size();
       // Boundary: directed member edges whose reverse is not a member edge.
       std::unordered_map<std::uint64_t, int> count;
       for (auto m : members) {
@@ -626,7 +625,6 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         // The members' edges all cancel: two of them cover the same area, as a duplicate
         // polygon does, and their union has no boundary to be a facet. Each stays a facet of
         // its own, for the validation to name (fuzz_read_obj found it: tests/data/fuzz/).
-        rep.polygons_merged -= members.size();
         for (auto m : members) {
           Facet alone = facet;
           alone.input_polygons = {work[m].origin};
@@ -639,6 +637,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         }
         continue;
       }
+      rep.polygons_merged += members.size();
       // The outer loop has the largest positive area about the normal; the others are holes.
       std::vector<double> area(loops.size());
       for (std::size_t i = 0; i < loops.size(); ++i) {
