@@ -682,20 +682,22 @@ private:
   // exact Delaunay), so this phase is bounded by counts, and verify reports what is left.
   void remove_slivers() {
     phase_ = "slivers";
+    using Found = std::vector<std::tuple<double, CellVertices, delaunay::Delaunay::CellRef>>;
+    Found found;
+    dt_.for_each_cell(
+        [&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef ref) {
+          double a = 0;
+          if (sliver(cv, tag, &a)) found.emplace_back(a, cv, ref);
+        });
+    st_.slivers_found = found.size();
     std::map<CellVertices, int> tried;
     for (int round = 0; round < kSliverRounds; ++round) {
-      std::vector<std::tuple<double, CellVertices, delaunay::Delaunay::CellRef>> found;
-      dt_.for_each_cell(
-          [&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef ref) {
-            double a = 0;
-            if (sliver(cv, tag, &a)) found.emplace_back(a, cv, ref);
-          });
-      if (round == 0) st_.slivers_found = found.size();
       // Ties (mirror images have equal angles) by the corners, never by the cell's address.
       std::sort(found.begin(), found.end(), [](const auto& x, const auto& y) {
         return std::get<0>(x) != std::get<0>(y) ? std::get<0>(x) < std::get<0>(y)
                                                 : std::get<1>(x) < std::get<1>(y);
       });
+      const auto since = VertexId(dt_.size());
       std::size_t inserted = 0;
       for (const auto& [a, cv, ref] : found) {
         CellVertices key = cv;
@@ -708,11 +710,31 @@ private:
         conform();
         drain();
       }
+      found = slivers_since(found, since);
       if (inserted == 0) break;
     }
-    dt_.for_each_cell([&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef) {
-      if (sliver(cv, tag)) ++st_.slivers_left;
-    });
+    st_.slivers_left = found.size();
+  }
+
+  // The domain's slivers now, from `before` (the slivers when vertex `since` was next) and the
+  // cells made since: a cell made since has a corner inserted since (each is taken at its
+  // newest corner), and in this phase an older cell keeps its corners and tag and can only
+  // gain facets at a corner (put() makes a free vertex a facet vertex), which makes no sliver.
+  // So these are the slivers a scan of every cell finds, in the same corner order.
+  std::vector<std::tuple<double, CellVertices, delaunay::Delaunay::CellRef>> slivers_since(
+      const std::vector<std::tuple<double, CellVertices, delaunay::Delaunay::CellRef>>& before,
+      VertexId since) const {
+    std::vector<std::tuple<double, CellVertices, delaunay::Delaunay::CellRef>> now;
+    double a = 0;
+    for (const auto& [old_angle, cv, ref] : before) {
+      const auto tag = dt_.cell_tag(cv, ref);
+      if (tag && sliver(cv, *tag, &a)) now.emplace_back(a, cv, ref);
+    }
+    for (VertexId v = since; v < dt_.size(); ++v)
+      for (const auto& sc : dt_.star(v))
+        if (*std::max_element(sc.cell.begin(), sc.cell.end()) == v && sliver(sc.cell, sc.tag, &a))
+          now.emplace_back(a, sc.cell, sc.ref);
+    return now;
   }
 
   // The face of cv of largest area (sorted corners).

@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 using namespace collarmesh;
 
@@ -222,6 +224,33 @@ double smallest_dihedral(const TetMesh& m) {
     least = std::min(
         least, min_dihedral_deg(m.points[t[0]], m.points[t[1]], m.points[t[2]], m.points[t[3]]));
   return least;
+}
+
+// The sliver test's one arccosine (of the least cosine) gives exactly the least of the six
+// angles, on shapes from regular to flat but for rounding: the phase would otherwise judge
+// cells other than verify does.
+TEST(Refine, MinDihedralIsTheLeastOfTheSixAngles) {
+  std::uint64_t state = 12345;
+  auto next = [&]() { // a fixed sequence in [0, 1)
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) / double(1ull << 53);
+  };
+  std::vector<std::array<Point3, 4>> tets = {
+      {Point3{1, 1, 1}, Point3{1, -1, -1}, Point3{-1, 1, -1}, Point3{-1, -1, 1}},  // regular
+      {Point3{0, 0, 0}, Point3{1, 0, 0}, Point3{1, 1, 0}, Point3{0, 1, 1e-17}},    // flat
+      {Point3{0, 0, 0}, Point3{1, 0, 0}, Point3{0, 1, 0}, Point3{0.3, 0.3, 1e-9}}, // cap
+      {Point3{0, 0, 0}, Point3{1, 0, 0}, Point3{0, 1, 0}, Point3{0, 0, 1}}};       // corner
+  for (int i = 0; i < 20000; ++i) {
+    std::array<Point3, 4> t;
+    const double squash = std::pow(10.0, -12 * next()); // down to flat but for rounding
+    for (auto& p : t)
+      p = Point3{next(), next(), squash * next()};
+    tets.push_back(t);
+  }
+  for (const auto& t : tets) {
+    const auto six = dihedral_angles_deg(t[0], t[1], t[2], t[3]);
+    EXPECT_EQ(min_dihedral_deg(t[0], t[1], t[2], t[3]), *std::min_element(six.begin(), six.end()));
+  }
 }
 
 // Phase 3: the cube's mesh has slivers below 5 degrees that the radius-edge bound does not see

@@ -132,38 +132,54 @@ inline double radius_edge_ratio(const Point3& a, const Point3& b, const Point3& 
   return std::isfinite(r) ? r : HUGE_VAL;
 }
 
-/// The six dihedral angles of tetrahedron abcd, degrees, at edges ab, ac, ad, bc, bd, cd; from
-/// the faces' normals in double precision, so that a tetrahedron flat but for rounding has
-/// angles of about 0 and 180 (a shape measure, not a decision).
-inline std::array<double, 6> dihedral_angles_deg(const Point3& a, const Point3& b, const Point3& c,
-                                                 const Point3& d) {
+namespace detail {
+/// The outward unit normal of the face of tetrahedron abcd opposite each corner (zero for a
+/// face of no area).
+inline std::array<Point3, 4> outward_unit_normals(const Point3& a, const Point3& b, const Point3& c,
+                                                  const Point3& d) {
   using namespace geom;
   const Point3 p[4] = {a, b, c, d};
-  Point3 n[4]; // outward unit normal of the face opposite corner k
+  std::array<Point3, 4> n;
   for (int k = 0; k < 4; ++k) {
     const Point3 &x = p[(k + 1) % 4], &y = p[(k + 2) % 4], &z = p[(k + 3) % 4];
     Point3 m = cross(sub(y, x), sub(z, x));
     if (dot(m, sub(p[k], x)) > 0) m = {-m.x, -m.y, -m.z};
     const double l = norm(m);
-    n[k] = l > 0 ? Point3{m.x / l, m.y / l, m.z / l} : Point3{0, 0, 0};
+    n[std::size_t(k)] = l > 0 ? Point3{m.x / l, m.y / l, m.z / l} : Point3{0, 0, 0};
   }
-  // The edge ij lies on the faces opposite the other two corners k, l.
-  constexpr int opposite[6][2] = {{2, 3}, {1, 3}, {1, 2}, {0, 3}, {0, 2}, {0, 1}};
+  return n;
+}
+/// The edge ij of a tetrahedron lies on the faces opposite the other two corners, for the
+/// edges ab, ac, ad, bc, bd, cd.
+constexpr int kEdgeFaces[6][2] = {{2, 3}, {1, 3}, {1, 2}, {0, 3}, {0, 2}, {0, 1}};
+/// The cosine of the outward normals of the faces at edge e, clamped to [-1, 1].
+inline double normals_cosine(const std::array<Point3, 4>& n, int e) {
+  return std::fmax(-1.0, std::fmin(1.0, geom::dot(n[std::size_t(kEdgeFaces[e][0])],
+                                                  n[std::size_t(kEdgeFaces[e][1])])));
+}
+} // namespace detail
+
+/// The six dihedral angles of tetrahedron abcd, degrees, at edges ab, ac, ad, bc, bd, cd; from
+/// the faces' normals in double precision, so that a tetrahedron flat but for rounding has
+/// angles of about 0 and 180 (a shape measure, not a decision).
+inline std::array<double, 6> dihedral_angles_deg(const Point3& a, const Point3& b, const Point3& c,
+                                                 const Point3& d) {
+  const auto n = detail::outward_unit_normals(a, b, c, d);
   std::array<double, 6> out{};
-  for (int e = 0; e < 6; ++e) {
-    const double c = std::fmax(-1.0, std::fmin(1.0, dot(n[opposite[e][0]], n[opposite[e][1]])));
-    out[e] = 180 - std::acos(c) * 180 / M_PI;
-  }
+  for (int e = 0; e < 6; ++e)
+    out[std::size_t(e)] = 180 - std::acos(detail::normals_cosine(n, e)) * 180 / M_PI;
   return out;
 }
 
-/// The smallest dihedral angle of tetrahedron abcd, degrees (dihedral_angles_deg).
+/// The smallest dihedral angle of tetrahedron abcd, degrees (dihedral_angles_deg). The angle at
+/// an edge rises with the cosine of its faces' outward normals, so one arccosine, of the least
+/// cosine, gives the smallest: the sliver phase asks this of every new cell.
 inline double min_dihedral_deg(const Point3& a, const Point3& b, const Point3& c, const Point3& d) {
-  const auto angles = dihedral_angles_deg(a, b, c, d);
-  double m = angles[0];
-  for (double x : angles)
-    m = std::fmin(m, x);
-  return m;
+  const auto n = detail::outward_unit_normals(a, b, c, d);
+  double least = 1;
+  for (int e = 0; e < 6; ++e)
+    least = std::fmin(least, detail::normals_cosine(n, e));
+  return 180 - std::acos(least) * 180 / M_PI;
 }
 
 } // namespace collarmesh
