@@ -913,14 +913,19 @@ private:
       again();
       return;
     }
-    // Subfacets the insertion would remove (a face of two conflict cells) or encroach.
+    // Subfacets the insertion would remove (a face of two conflict cells) or encroach. Only a
+    // face whose corners all lie on facets can be one: the others are left out before the sort
+    // (in the volume, most conflict cells have no such face).
     std::vector<std::pair<Face, std::uint32_t>> faces; // (face, its conflict cell)
-    faces.reserve(4 * cells.size());
-    for (std::uint32_t ci = 0; ci < cells.size(); ++ci)
-      for (int k = 0; k < 4; ++k) {
-        const auto& c = cells[ci];
-        faces.push_back({sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]), ci});
-      }
+    for (std::uint32_t ci = 0; ci < cells.size(); ++ci) {
+      const auto& c = cells[ci];
+      int off = 0, off_corner = 0; // corners on no facet, and one of them
+      for (int k = 0; k < 4 && off < 2; ++k)
+        if (member_.facets_of(dt_.info(c[k])).empty()) ++off, off_corner = k;
+      for (int k = 0; k < 4; ++k)
+        if (off == 0 || (off == 1 && k == off_corner))
+          faces.push_back({sorted(c[(k + 1) % 4], c[(k + 2) % 4], c[(k + 3) % 4]), ci});
+    }
     std::sort(faces.begin(), faces.end());
     // A face between a conflict cell flat on its facet (four corners on it, a wall) and another
     // conflict cell goes, but the flat cell's faces towards the other side stay on the cavity's
