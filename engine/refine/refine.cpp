@@ -189,6 +189,7 @@ private:
   // Insertions and vertices turned facet vertices so far, and their count at the last flood
   // fill (tag()): equal, the mesh is as that fill and the scan before it left it.
   std::size_t edits_ = 0, tagged_at_ = std::size_t(-1);
+  std::uint32_t fills_ = 0; // flood fills so far
 
   std::vector<std::vector<std::uint32_t>> point_segments_; // input point -> its segments
   std::vector<FacetPlane> planes_;
@@ -212,6 +213,8 @@ private:
     double priority;
     CellVertices cell;
     delaunay::Delaunay::CellRef ref;
+    std::uint32_t tag;  // the cell's tag when it was found poor,
+    std::uint32_t fill; // and the flood fill (tag()) that tag's region numbers are from
     bool operator<(const Queued& o) const {
       return priority != o.priority ? priority < o.priority : cell < o.cell;
     }
@@ -606,6 +609,7 @@ private:
   // Tags the domain by the flood fill, and its regions' volume bounds with it.
   void tag() {
     tagged_at_ = edits_;
+    ++fills_;
     untagged_.clear(); // the fill tags every cell
     st_.domain = tag_domain(dt_, plc_, tri_, regions_);
     region_max_volume_.assign(regions_.size() + 1, o_.max_volume);
@@ -654,7 +658,7 @@ private:
   void consider(const CellVertices& cv, std::uint32_t tag, delaunay::Delaunay::CellRef ref = {}) {
     double r = 0;
     if (!poor(cv, tag, &r)) return;
-    tet_q_.push({std::isfinite(r) ? r : 1e300, cv, ref});
+    tet_q_.push({std::isfinite(r) ? r : 1e300, cv, ref, tag, fills_});
   }
 
   // --- slivers ---------------------------------------------------------------------------------
@@ -807,7 +811,12 @@ private:
       tet_q_.pop();
       const CellVertices& cv = q.cell;
       const auto tag = dt_.cell_tag(cv, q.ref);
-      if (!tag || *tag == 0 || !poor(cv, *tag)) continue;
+      if (!tag || *tag == 0) continue;
+      // A cell still standing has the corners it was found poor with: under the same tag of the
+      // same fill (so the same volume bound) only its flatness can have changed (a corner that
+      // became a facet vertex), so only that is asked again, not its radius-edge ratio.
+      const bool same = *tag == q.tag && q.fill == fills_;
+      if (same ? member_.flat_on_facet(dt_, cv) != FlatCell::none : !poor(cv, *tag)) continue;
       improve(cv, q.ref);
       conform();
     }
