@@ -326,9 +326,9 @@ FlatCell FacetMembership::flat_on_facet(const delaunay::Delaunay& dt,
 
 DomainReport tag_domain(delaunay::Delaunay& dt, const Plc& plc,
                         const std::vector<std::vector<std::array<PointId, 3>>>& tri,
-                        std::vector<std::int32_t>& regions) {
+                        std::vector<std::int32_t>& regions, TetMesh* mesh_out) {
   DomainReport rep;
-  const TetMesh mesh = classify_domain(dt, plc, tri, &rep);
+  TetMesh mesh = classify_domain(dt, plc, tri, &rep);
   regions.clear();
   std::map<std::int32_t, std::uint32_t> tag_of;
   // classify_domain keeps the cells of dt.cells() in their order, and for_each_cell visits them
@@ -350,6 +350,7 @@ DomainReport tag_domain(delaunay::Delaunay& dt, const Plc& plc,
   if (next != mesh.tets.size())
     throw std::logic_error("collarmesh::tag_domain: the domain's tetrahedra are not the cells in "
                            "their order");
+  if (mesh_out != nullptr) *mesh_out = std::move(mesh);
   return rep;
 }
 

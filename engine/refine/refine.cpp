@@ -165,7 +165,11 @@ public:
     }
     st_.quality_seconds = seconds() - st_.conform_seconds;
 
-    TetMesh mesh = classify_domain(dt_, plc_, tri_, &st_.domain);
+    // The last fill's domain stands when nothing changed since (its report is in st_.domain).
+    TetMesh mesh = edits_ == tagged_at_ && !fill_mesh_.points.empty()
+                       ? std::move(fill_mesh_)
+                       : classify_domain(dt_, plc_, tri_, &st_.domain);
+    fill_mesh_ = TetMesh{};
     st_.vertices = mesh.points.size();
     st_.tets = mesh.tets.size();
     return mesh;
@@ -190,6 +194,8 @@ private:
   // fill (tag()): equal, the mesh is as that fill and the scan before it left it.
   std::size_t edits_ = 0, tagged_at_ = std::size_t(-1);
   std::uint32_t fills_ = 0; // flood fills so far
+  // The domain the last fill found, kept until the next edit: the output when it is the last.
+  TetMesh fill_mesh_;
 
   std::vector<std::vector<std::uint32_t>> point_segments_; // input point -> its segments
   std::vector<FacetPlane> planes_;
@@ -447,6 +453,7 @@ private:
           info.kind != VertexKind::on_segment) {
         dt_.set_info(ins.id, info);
         ++edits_;
+        drop_fill_mesh();
         add_to_planes(ins.id, hint);
         queue_around(ins.id, nullptr);
         return ins.id;
@@ -455,6 +462,7 @@ private:
     }
     const VertexId v = ins.id;
     ++edits_;
+    drop_fill_mesh();
     // The cavity's vertices: all on its boundary (it is star-shaped from v), so v's neighbours.
     const auto zone = dt_.neighbours(v);
     grow_vertex_maps();
@@ -476,6 +484,10 @@ private:
     if (quality_) untagged_.push_back(v); // tagged when conform() has restored the facets
     progress();
     return v;
+  }
+
+  void drop_fill_mesh() {
+    if (!fill_mesh_.points.empty()) fill_mesh_ = TetMesh{};
   }
 
   // Queues the subsegments and subfacets at u whose corners are all in `among` (sorted), or all
@@ -611,7 +623,7 @@ private:
     tagged_at_ = edits_;
     ++fills_;
     untagged_.clear(); // the fill tags every cell
-    st_.domain = tag_domain(dt_, plc_, tri_, regions_);
+    st_.domain = tag_domain(dt_, plc_, tri_, regions_, &fill_mesh_);
     region_max_volume_.assign(regions_.size() + 1, o_.max_volume);
     for (std::size_t k = 0; k < regions_.size(); ++k)
       for (const auto& seed : plc_.regions)

@@ -111,10 +111,11 @@ private:
 };
 
 /// Tags every finite cell of `dt` with its region: 0 outside the domain or in a hole, k > 0 for
-/// region `regions[k - 1]` (the region ids classify_domain gives). Answers the report.
+/// region `regions[k - 1]` (the region ids classify_domain gives). Answers the report; the
+/// domain's mesh, which classify_domain would give on `dt` as it is now, in `*mesh` if given.
 DomainReport tag_domain(delaunay::Delaunay& dt, const Plc& plc,
                         const std::vector<std::vector<std::array<PointId, 3>>>& facet_triangles,
-                        std::vector<std::int32_t>& regions);
+                        std::vector<std::int32_t>& regions, TetMesh* mesh = nullptr);
 
 /// The domain of `dt` (a Delaunay tetrahedralization of P' that conforms to `plc`'s facets).
 /// `facet_triangles[f]` triangulates facet f on PLC points (the importer's).
