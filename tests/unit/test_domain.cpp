@@ -87,6 +87,27 @@ TEST(Domain, LPrismLosesItsNotch) {
   EXPECT_TRUE(v.holds()) << v.summary();
 }
 
+// tag_domain hands back the mesh classify_domain gives on the same triangulation (the refiner
+// takes it as its output when nothing changed after the last fill), with the same report.
+TEST(Domain, TagDomainGivesTheMeshClassifyDomainGives) {
+  Meshed m;
+  mesh_points(m, test::l_prism());
+  DomainReport classified, tagged;
+  const TetMesh out = classify_domain(m.dt, m.a.plc(), m.tri, &classified);
+  std::vector<std::int32_t> regions;
+  TetMesh kept;
+  tagged = tag_domain(m.dt, m.a.plc(), m.tri, regions, &kept);
+  EXPECT_EQ(kept.points, out.points);
+  EXPECT_EQ(kept.tets, out.tets);
+  EXPECT_EQ(kept.tet_region, out.tet_region);
+  EXPECT_EQ(kept.triangles, out.triangles);
+  EXPECT_EQ(kept.triangle_marker, out.triangle_marker);
+  EXPECT_EQ(tagged.kept, classified.kept);
+  EXPECT_EQ(tagged.outside, classified.outside);
+  EXPECT_EQ(tagged.regions, classified.regions);
+  EXPECT_EQ(regions, std::vector<std::int32_t>{0});
+}
+
 TEST(Domain, HolesAndSeeds) {
   auto soup = test::cube_triangles();
   soup.regions.push_back({{0.5, 0.5, 0.5}, 5, -1, -1});
