@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <numeric>
 #include <tuple>
@@ -41,6 +42,18 @@ std::size_t distinct(std::vector<std::uint32_t> loop) {
 
 std::vector<PointId> weld(const std::vector<Point3>& pts, double tol, std::vector<Point3>& out) {
   std::vector<PointId> map(pts.size());
+  // Grid cells of side `cell`, at least tol (so the 27 cells around a point hold every point
+  // within tol of it), counted from the points' lowest corner and at most 2^40 to a side: a
+  // cell's index, its neighbours' and their hash stay far from overflow, which a tolerance far
+  // below the coordinates' size reached (fuzz_read_step: 200 / 1.44e-9 times the hash's prime).
+  Point3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  for (const Point3& p : pts) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 0.0});
+  // Points spread wider than the largest double apart: only exact repeats are welded.
+  if (!std::isfinite(extent)) tol = 0;
   if (tol <= 0) {
     std::map<Point3, PointId> seen;
     for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -50,16 +63,19 @@ std::vector<PointId> weld(const std::vector<Point3>& pts, double tol, std::vecto
     }
     return map;
   }
+  const double cell = std::max(tol, extent / 0x1p40);
   struct CellHash {
     std::size_t operator()(const std::array<long long, 3>& c) const {
-      return std::hash<long long>()(c[0] * 73856093LL ^ c[1] * 19349663LL ^ c[2] * 83492791LL);
+      auto u = [](long long x) { return static_cast<std::uint64_t>(x); }; // wraps, defined
+      return std::hash<std::uint64_t>()(u(c[0]) * 73856093u ^ u(c[1]) * 19349663u ^
+                                        u(c[2]) * 83492791u);
     }
   };
   std::unordered_map<std::array<long long, 3>, std::vector<PointId>, CellHash> grid;
   auto cell_of = [&](const Point3& p) {
-    return std::array<long long, 3>{static_cast<long long>(std::floor(p.x / tol)),
-                                    static_cast<long long>(std::floor(p.y / tol)),
-                                    static_cast<long long>(std::floor(p.z / tol))};
+    return std::array<long long, 3>{static_cast<long long>(std::floor((p.x - lo.x) / cell)),
+                                    static_cast<long long>(std::floor((p.y - lo.y) / cell)),
+                                    static_cast<long long>(std::floor((p.z - lo.z) / cell))};
   };
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const auto c = cell_of(pts[i]);

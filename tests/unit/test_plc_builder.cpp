@@ -129,6 +129,29 @@ TEST(PlcBuilder, WeldToleranceIsRelativeAndReported) {
   EXPECT_EQ(a.plc().points.size(), 8u);
 }
 
+// A cube far from the origin with a tolerance far below its coordinates (the weld's grid index
+// of a point was its coordinate over the tolerance: 1e6 / 1.7e-16 overflowed the integer, and
+// the cell hash's products overflowed on fuzz_read_step's mutation of a corpus part, 200 over
+// 1.44e-9): the near-duplicate is still welded and nothing else, and under UBSan (the sanitized
+// suite) no overflow is reported.
+TEST(PlcBuilder, WeldFarFromTheOriginWithATinyTolerance) {
+  auto soup = cube_triangles();
+  for (auto& p : soup.points)
+    p = {p.x + 1e6, p.y - 3e6, p.z + 2e6};
+  const Point3 a = soup.points[0];
+  soup.points.push_back({a.x, a.y + 1e-8, a.z}); // 1e-8 from point 0 (ulp of 3e6: 4.7e-10)
+  soup.polygons[0].loops[0][0] = 8;
+  importers::BuildOptions o;
+  o.weld_tolerance = 1e-16; // 1.7e-16 absolute on the unit cube's diagonal, 1e-8 here...
+  const auto tiny = analyze(soup, o);
+  EXPECT_EQ(tiny.built.report.points_welded, 0u); // ...is above it: kept, as a point of its own
+  o.weld_tolerance = 1e-8;                        // 1.7e-8 absolute
+  const auto welded = analyze(soup, o);
+  EXPECT_EQ(welded.built.report.points_welded, 1u);
+  EXPECT_EQ(welded.plc().points.size(), 8u);
+  EXPECT_TRUE(welded.issues().empty()) << welded.issues()[0].message;
+}
+
 // Single-precision data (OpenMesh's readers): points a few float roundings apart are one point,
 // and a sliver the weld closes is removed and counted, not reported as degenerate (step.off).
 TEST(PlcBuilder, SinglePrecisionWeldClosesSlivers) {
