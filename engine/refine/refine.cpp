@@ -675,6 +675,8 @@ private:
 
   // --- slivers ---------------------------------------------------------------------------------
 
+  // Slivers found: (least dihedral angle, corners, reference).
+  using Slivers = std::vector<std::tuple<double, CellVertices, delaunay::Delaunay::CellRef>>;
   static constexpr int kSliverAttempts = 12;
   // More rounds do not leave fewer slivers: at 24 rounds slit-1.smesh gets 393 sliver points
   // and keeps 480 slivers, at 8 rounds 118 and 361 (the collar region's insertions make new
@@ -698,8 +700,7 @@ private:
   // exact Delaunay), so this phase is bounded by counts, and verify reports what is left.
   void remove_slivers() {
     phase_ = "slivers";
-    using Found = std::vector<std::tuple<double, CellVertices, delaunay::Delaunay::CellRef>>;
-    Found found;
+    Slivers found;
     dt_.for_each_cell(
         [&](const CellVertices& cv, std::uint32_t& tag, delaunay::Delaunay::CellRef ref) {
           double a = 0;
@@ -737,10 +738,8 @@ private:
   // newest corner), and in this phase an older cell keeps its corners and tag and can only
   // gain facets at a corner (put() makes a free vertex a facet vertex), which makes no sliver.
   // So these are the slivers a scan of every cell finds, in the same corner order.
-  std::vector<std::tuple<double, CellVertices, delaunay::Delaunay::CellRef>> slivers_since(
-      const std::vector<std::tuple<double, CellVertices, delaunay::Delaunay::CellRef>>& before,
-      VertexId since) const {
-    std::vector<std::tuple<double, CellVertices, delaunay::Delaunay::CellRef>> now;
+  Slivers slivers_since(const Slivers& before, VertexId since) const {
+    Slivers now;
     double a = 0;
     for (const auto& [old_angle, cv, ref] : before) {
       const auto tag = dt_.cell_tag(cv, ref);
