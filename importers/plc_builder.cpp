@@ -32,26 +32,25 @@ std::uint64_t edge_key(PointId a, PointId b) {
   return (static_cast<std::uint64_t>(a) << 32) | b;
 }
 
-// Welds points closer than `tol` on a hash grid of cell `tol`: the first point (in file order)
-// of a cluster represents it, so the result does not depend on anything but the input.
 // The number of distinct indices in a loop.
 std::size_t distinct(std::vector<std::uint32_t> loop) {
   std::sort(loop.begin(), loop.end());
   return std::size_t(std::unique(loop.begin(), loop.end()) - loop.begin());
 }
 
-std::vector<PointId> weld(const std::vector<Point3>& pts, double tol, std::vector<Point3>& out) {
+// Welds points closer than `tol` (`box` bounds them) on a hash grid: the first point (in file
+// order) of a cluster represents it, so the result does not depend on anything but the input.
+// Answers each point's index among the welded points `out`.
+std::vector<PointId> weld(const std::vector<Point3>& pts, const Box3& box, double tol,
+                          std::vector<Point3>& out) {
   std::vector<PointId> map(pts.size());
   // Grid cells of side `cell`, at least tol (so the 27 cells around a point hold every point
-  // within tol of it), counted from the points' lowest corner and at most 2^40 to a side: a
-  // cell's index, its neighbours' and their hash stay far from overflow, which a tolerance far
-  // below the coordinates' size reached (fuzz_read_step: 200 / 1.44e-9 times the hash's prime).
-  Point3 lo{HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-  for (const Point3& p : pts) {
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-  }
-  const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 0.0});
+  // within tol of it), counted from the box's lowest corner and at most 2^40 to a side: a cell's
+  // index, its neighbours' and their hash stay far from overflow, which a tolerance far below
+  // the coordinates' size reached (fuzz_read_step: 200 / 1.44e-9 times the hash's prime).
+  const Point3& lo = box.min;
+  const double extent =
+      box.empty() ? 0 : std::max({box.max.x - lo.x, box.max.y - lo.y, box.max.z - lo.z});
   // Points spread wider than the largest double apart: only exact repeats are welded.
   if (!std::isfinite(extent)) tol = 0;
   if (tol <= 0) {
@@ -188,7 +187,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
 
   // 1. Weld.
   std::vector<Point3> welded;
-  const std::vector<PointId> wmap = weld(soup.points, rep.weld_tolerance_abs, welded);
+  const std::vector<PointId> wmap = weld(soup.points, box, rep.weld_tolerance_abs, welded);
   rep.points_welded = soup.points.size() - welded.size();
 
   // 2. Welded polygons; consecutive repeated corners removed and counted, collapses reported.
