@@ -452,8 +452,7 @@ private:
       if (dt_.info(ins.id).kind == VertexKind::free && info.kind != VertexKind::free &&
           info.kind != VertexKind::on_segment) {
         dt_.set_info(ins.id, info);
-        ++edits_;
-        drop_fill_mesh();
+        edited();
         add_to_planes(ins.id, hint);
         queue_around(ins.id, nullptr);
         return ins.id;
@@ -461,8 +460,7 @@ private:
       return delaunay::none;
     }
     const VertexId v = ins.id;
-    ++edits_;
-    drop_fill_mesh();
+    edited();
     // The cavity's vertices: all on its boundary (it is star-shaped from v), so v's neighbours.
     const auto zone = dt_.neighbours(v);
     grow_vertex_maps();
@@ -486,7 +484,9 @@ private:
     return v;
   }
 
-  void drop_fill_mesh() {
+  // Counts an edit of the cells or of a vertex's info; the last fill's mesh no longer stands.
+  void edited() {
+    ++edits_;
     if (!fill_mesh_.points.empty()) fill_mesh_ = TetMesh{};
   }
 
