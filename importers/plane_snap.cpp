@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 namespace collarmesh::importers {
 
@@ -27,6 +28,8 @@ SnapResult snap_to_planes(std::vector<Point3>& points,
     }
     return std::pow(dot(m[0], cross(m[1], m[2])), 2);
   };
+  const std::vector<Point3> before = points;
+  std::vector<double> move(points.size(), 0); // each point's move, 0 where it stays
   std::vector<Point3> n;
   std::vector<double> c;
   for (std::size_t p = 0; p < points.size() && p < planes_of.size(); ++p) {
@@ -76,9 +79,45 @@ SnapResult snap_to_planes(std::vector<Point3>& points,
       continue;
     }
     points[p] = moved;
-    result.largest = std::max(result.largest, m);
-    ++result.moved;
+    move[p] = m;
   }
+  // A move must not put a point where another one is, when they were apart: two corners of a
+  // segment or a facet would coincide (fuzz_read_off: two points 1e-6 apart along a facet's
+  // normal, less than its planarity tolerance, put onto its plane made a segment of no length,
+  // which CGAL's segment-triangle intersection does not take). Such moves are taken back, until
+  // none is left: where all are, the points are as they came, apart.
+  std::vector<std::size_t> order(points.size());
+  for (bool again = true; again;) {
+    again = false;
+    for (std::size_t i = 0; i < order.size(); ++i)
+      order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) {
+      return std::tie(points[i].x, points[i].y, points[i].z) <
+             std::tie(points[j].x, points[j].y, points[j].z);
+    });
+    for (std::size_t i = 0; i < order.size();) {
+      std::size_t j = i + 1;
+      bool apart_before = false;
+      while (j < order.size() && points[order[j]] == points[order[i]]) {
+        apart_before = apart_before || !(before[order[j]] == before[order[i]]);
+        ++j;
+      }
+      if (apart_before)
+        for (std::size_t k = i; k < j; ++k)
+          if (move[order[k]] > 0) {
+            points[order[k]] = before[order[k]];
+            move[order[k]] = 0;
+            ++result.refused;
+            again = true;
+          }
+      i = j;
+    }
+  }
+  for (double m : move)
+    if (m > 0) {
+      result.largest = std::max(result.largest, m);
+      ++result.moved;
+    }
   return result;
 }
 

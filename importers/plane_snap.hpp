@@ -20,14 +20,16 @@ struct PlaneEquation {
 struct SnapResult {
   std::size_t moved = 0;   ///< points put onto their planes
   double largest = 0;      ///< the longest move
-  std::size_t refused = 0; ///< points whose move would exceed their tolerance, or take them off
-                           ///< a plane left out: left where they are
+  std::size_t refused = 0; ///< points whose move would exceed their tolerance, take them off a
+                           ///< plane left out, or put them where another point is: left where
+                           ///< they are
 };
 
 /// Moves each point p to the nearest point of all the planes in planes_of[p] (their
 /// intersection; of at most three independent planes, a plane nearly parallel to the chosen ones
-/// or to their line is left out), if that is within tolerance[p] and leaves no plane of the
-/// list farther from it than before. Points with no plane stay.
+/// or to their line is left out), if that is within tolerance[p], leaves no plane of the list
+/// farther from it than before and puts it on no other point it was apart from. Points with no
+/// plane stay.
 SnapResult snap_to_planes(std::vector<Point3>& points,
                           const std::vector<std::vector<PlaneEquation>>& planes_of,
                           const std::vector<double>& tolerance);

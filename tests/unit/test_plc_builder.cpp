@@ -21,6 +21,29 @@ TEST(PlcBuilder, CubeTrianglesMergeIntoSixFacets) {
   EXPECT_NEAR(importers::enclosed_volume(a.plc(), a.tri), 1.0, 1e-15);
 }
 
+// A PLC whose two corners coincide (a segment of no length, triangles of collinear corners) is
+// reported, not handed to CGAL's intersections, which take neither (fuzz_read_off ended in
+// "internal error: CGAL ERROR: assertion violation" there).
+TEST(PlcBuilder, ValidationReportsCoincidentCornersWithoutIntersectingThem) {
+  auto a = analyze(cube_triangles());
+  ASSERT_TRUE(a.issues().empty());
+  Plc plc = a.plc();
+  const Segment s = plc.segments[0];
+  plc.points[s.b] = plc.points[s.a];
+  std::vector<importers::Issue> issues;
+  importers::ValidationOptions vo;
+  vo.planarity_tolerance_abs = 1e-9;
+  EXPECT_NO_THROW(importers::validate_plc(plc, a.tri, vo, issues));
+  std::size_t segment_issues = 0, triangle_issues = 0;
+  for (const auto& i : issues)
+    if (i.check == "degenerate") {
+      segment_issues += i.message.find("segment 0:") == 0;
+      triangle_issues += i.message.find("collinear corners") != std::string::npos;
+    }
+  EXPECT_EQ(segment_issues, 1u);
+  EXPECT_GE(triangle_issues, 2u) << "the two triangles on that edge, at least";
+}
+
 TEST(PlcBuilder, NoMergeForPlcFiles) {
   auto soup = cube_triangles();
   soup.is_plc = true;
@@ -338,6 +361,33 @@ TEST(PlaneSnap, MovesOntoTheLineOfTwoPlanesRefusesFarMovesAndLeftOutPlanes) {
   EXPECT_EQ(p[2].x, 1e-7); // would leave the tilted plane 1e-7 farther off
   EXPECT_EQ(p[3].x, 3);    // no plane
   EXPECT_NEAR(r.largest, std::sqrt(5) * 1e-7, 1e-20);
+}
+
+// Two points apart along a plane's normal by less than the tolerance would both land on the same
+// point of the plane: a segment between them would have no length (fuzz_read_off). The second
+// move is taken back, and so is a third point's that lands on the first one's former place.
+TEST(PlaneSnap, PutsNoPointWhereAnotherIs) {
+  using importers::PlaneEquation;
+  const PlaneEquation z0{{0, 0, 1}, 0};
+  std::vector<Point3> p{{1, 2, 1e-7}, {1, 2, -2e-7}, {1, 2, 3e-7}, {4, 4, 1e-7}, {4, 4, 1e-7}};
+  // Points 3 and 4 are one point twice (a soup): they move together.
+  const auto r =
+      importers::snap_to_planes(p, {{z0}, {z0}, {z0}, {z0}, {z0}}, {1e-6, 1e-6, 1e-6, 1e-6, 1e-6});
+  EXPECT_EQ(r.moved, 2u);
+  EXPECT_EQ(r.refused, 3u);
+  EXPECT_EQ(p[0].z, 1e-7);
+  EXPECT_EQ(p[1].z, -2e-7);
+  EXPECT_EQ(p[2].z, 3e-7);
+  EXPECT_EQ(p[3].z, 0);
+  EXPECT_EQ(p[4].z, 0);
+  EXPECT_EQ(r.largest, 1e-7);
+  std::vector<Point3> q{{1, 2, 1e-7}, {1, 3, -2e-7}};
+  const auto s = importers::snap_to_planes(q, {{z0}, {z0}}, {1e-6, 1e-6});
+  EXPECT_EQ(s.moved, 2u);
+  EXPECT_EQ(s.refused, 0u);
+  EXPECT_EQ(q[0].z, 0);
+  EXPECT_EQ(q[1].z, 0);
+  EXPECT_EQ(s.largest, 2e-7);
 }
 
 // A polygon of more than three corners written as floats is flat only to their rounding too.
