@@ -4,6 +4,7 @@
 #include "collarmesh/errors.hpp"
 #include "readers.hpp"
 #include "ruled_strips.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -64,10 +65,10 @@ struct QuietOcct {
   }
 } quiet_occt;
 
+// The running test's own folder: ctest runs this file's tests side by side, and several write
+// the same shape under the same name (one read holed_box.step while another was writing it).
 fs::path work_dir() {
-  fs::path dir = fs::path(COLLARMESH_BINARY_DIR) / "import_cad_files";
-  fs::create_directories(dir);
-  return dir;
+  return fs::path(collarmesh::test::scratch_dir());
 }
 
 std::string write_brep(const TopoDS_Shape& shape, const std::string& name) {
