@@ -653,27 +653,17 @@ private:
     if (member_.flat_on_facet(dt_, cv) != FlatCell::none) return false; // dropped from the mesh
     const Point3 &a = dt_.point(cv[0]), &b = dt_.point(cv[1]), &c = dt_.point(cv[2]),
                  &d = dt_.point(cv[3]);
-    // Most cells are answered in doubles; the robust construction is for the nearly flat ones,
-    // and for the poor, whose ratio orders the queue.
-    const bool fine = radius_edge_ratio_surely_at_most(a, b, c, d, p_.mu);
-    auto poor_by_size = [&] {
-      if (fine && ratio != nullptr) *ratio = robust_radius_edge_ratio(a, b, c, d);
-      return true;
-    };
-    if (!fine) {
-      const double r = robust_radius_edge_ratio(a, b, c, d);
-      if (ratio != nullptr) *ratio = r;
-      if (r > p_.mu) return true;
-    }
+    const double r = robust_radius_edge_ratio(a, b, c, d);
+    if (ratio != nullptr) *ratio = r;
+    if (r > p_.mu) return true;
     if (o_.max_edge > 0) {
       const Point3* q[4] = {&a, &b, &c, &d};
       for (int i = 0; i < 4; ++i)
         for (int j = i + 1; j < 4; ++j)
-          if (dist(*q[i], *q[j]) > o_.max_edge) return poor_by_size();
+          if (dist(*q[i], *q[j]) > o_.max_edge) return true;
     }
     const double vmax = tag < region_max_volume_.size() ? region_max_volume_[tag] : o_.max_volume;
-    if (vmax > 0 && std::abs(dot(sub(b, a), cross(sub(c, a), sub(d, a)))) / 6 > vmax)
-      return poor_by_size();
+    if (vmax > 0 && std::abs(dot(sub(b, a), cross(sub(c, a), sub(d, a)))) / 6 > vmax) return true;
     return false;
   }
 

@@ -702,33 +702,3 @@ TEST(Circumsphere, WellShapedAndFlatTetrahedra) {
   EXPECT_EQ(robust_radius_edge_ratio(a, b, c, flat), HUGE_VAL);
   EXPECT_EQ(robust_radius_edge_ratio(a, a, c, d), HUGE_VAL);
 }
-
-// The double filter of the refinement's quality test answers only where the robust ratio agrees:
-// over tetrahedra from regular to nearly flat, at the origin and far from it.
-TEST(Circumsphere, SurelyAtMostAgreesWithTheRobustRatio) {
-  const Point3 a{0, 0, 0}, b{1, 0, 0}, c{0, 1, 0}, d{0, 0, 1};
-  EXPECT_TRUE(radius_edge_ratio_surely_at_most(a, b, c, d, 2));
-  EXPECT_FALSE(radius_edge_ratio_surely_at_most(a, b, c, d, std::sqrt(0.75)));     // at the bound
-  EXPECT_FALSE(radius_edge_ratio_surely_at_most(a, b, c, Point3{1, 1, 0}, 1e300)); // flat
-  EXPECT_FALSE(radius_edge_ratio_surely_at_most(a, a, c, d, 1e300)); // a repeated corner
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> u(-1, 1);
-  std::size_t round_shapes = 0, round_answered = 0; // flatness 1, at twice the ratio
-  for (double offset : {0.0, 1e3, 1e7})
-    for (double flatness : {1.0, 1e-1, 1e-2, 1e-3, 1e-4, 1e-6})
-      for (int i = 0; i < 2000; ++i) {
-        Point3 p[4];
-        for (auto& q : p)
-          q = {offset + u(rng), offset + u(rng), offset + flatness * u(rng)};
-        const double r = robust_radius_edge_ratio(p[0], p[1], p[2], p[3]);
-        for (double bound : {0.7, 1.0, 2.0, 5.0, r, r * (1 + 1e-8), 2 * r}) {
-          const bool sure = radius_edge_ratio_surely_at_most(p[0], p[1], p[2], p[3], bound);
-          if (flatness == 1 && offset == 0 && bound == 2 * r)
-            round_shapes++, round_answered += sure;
-          if (sure) {
-            ASSERT_LE(r, bound) << "offset " << offset << " flatness " << flatness << " #" << i;
-          }
-        }
-      }
-  EXPECT_GT(round_answered, 0.9 * double(round_shapes)) << "it answers for most random shapes";
-}

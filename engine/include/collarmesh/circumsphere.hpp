@@ -23,12 +23,4 @@ Point3 robust_circumcentre(const Point3& a, const Point3& b, const Point3& c, co
 /// tetrahedron or one with a repeated corner.
 double robust_radius_edge_ratio(const Point3& a, const Point3& b, const Point3& c, const Point3& d);
 
-/// Whether robust_radius_edge_ratio(a, b, c, d) is surely at most `bound`, answered in doubles
-/// without it: true only for a tetrahedron far from flat (the double circumcentre is then right
-/// to about 1e-11 of its radius) whose ratio is below the bound by more than both computations
-/// can be off. false means: ask robust_radius_edge_ratio. Most cells of a refined mesh are
-/// answered here, and never need the filtered construction (9% of a volume-bound run).
-bool radius_edge_ratio_surely_at_most(const Point3& a, const Point3& b, const Point3& c,
-                                      const Point3& d, double bound);
-
 } // namespace collarmesh
