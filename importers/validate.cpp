@@ -236,9 +236,14 @@ ValidationSummary validate_plc(const Plc& plc, const std::vector<FacetTriangulat
   std::unordered_map<std::uint64_t, int> tri_edges;
   std::vector<char> point_used(plc.points.size(), 0);
   // CGAL's intersections take no triangle of collinear corners and no segment of no length:
-  // such an element is a problem of its own, and is left out of the intersection tests.
+  // such an element is a problem of its own, and is left out of the intersection tests (its
+  // edges and corners still count as used).
   for (std::size_t f = 0; f < tri.size(); ++f)
     for (const auto& t : tri[f].triangles) {
+      for (int i = 0; i < 3; ++i) {
+        ++tri_edges[edge_key(t[i], t[(i + 1) % 3])];
+        point_used[t[i]] = 1;
+      }
       const P3 a = cg(plc.points[t[0]]), b = cg(plc.points[t[1]]), c = cg(plc.points[t[2]]);
       if (CGAL::collinear(a, b, c)) {
         rep.add("degenerate",
@@ -249,18 +254,14 @@ ValidationSummary validate_plc(const Plc& plc, const std::vector<FacetTriangulat
         continue;
       }
       features.push_back({Feature::triangle, t, static_cast<std::int64_t>(f)});
-      for (int i = 0; i < 3; ++i) {
-        ++tri_edges[edge_key(t[i], t[(i + 1) % 3])];
-        point_used[t[i]] = 1;
-      }
     }
   for (std::size_t s = 0; s < plc.segments.size(); ++s) {
     const Segment& seg = plc.segments[s];
     point_used[seg.a] = point_used[seg.b] = 1;
     if (plc.points[seg.a] == plc.points[seg.b]) {
       rep.add("degenerate",
-              fmt::format("segment {}: its endpoints {} and {} are at the same place {}", s,
-                          seg.a, seg.b, format_point(plc.points[seg.a])),
+              fmt::format("segment {}: its endpoints {} and {} are at the same place {}", s, seg.a,
+                          seg.b, format_point(plc.points[seg.a])),
               plc.points[seg.a]);
       continue;
     }
