@@ -34,36 +34,100 @@ SnapResult snap_to_planes(std::vector<Point3>& points,
   std::vector<double> c;
   for (std::size_t p = 0; p < points.size() && p < planes_of.size(); ++p) {
     if (planes_of[p].empty()) continue;
-    n.clear();
-    c.clear();
-    for (const PlaneEquation& plane : planes_of[p]) {
-      n.push_back(plane.n);
-      if (n.size() > 3 || gram_det(n) < 1e-8) {
-        n.pop_back();
-        continue;
-      }
-      c.push_back(plane.c);
-    }
+    // Two choices of at most three independent planes to put the point on exactly: the first
+    // ones in their order, and the best-conditioned ones (each next plane the one that leaves
+    // the chosen normals farthest from dependent); of the two, the one that leaves the point
+    // nearer to all of its planes. In their order, two nearly parallel planes may come before a
+    // third across them, and their line is ill-conditioned (cgal/mpi.off: point 18 lies on the
+    // bottom quads 41 and 42, 0.16 degrees apart, and on the sides 44 and 48; put on 41, 42 and 44
+    // it was far off 48, and both sides were split into needles of 0.0099 degrees).
     const Point3 q = points[p];
-    std::array<double, 3> r{};
-    for (std::size_t i = 0; i < n.size(); ++i)
-      r[i] = c[i] - dot(n[i], q);
-    // The smallest move d with n_i . (q + d) = c_i: d = sum lambda_i n_i, G lambda = r.
-    Point3 d{0, 0, 0};
-    if (n.size() == 3) {
-      const Point3 a = cross(n[1], n[2]), b = cross(n[2], n[0]), e = cross(n[0], n[1]);
-      const double det = dot(n[0], a);
-      d = {(r[0] * a.x + r[1] * b.x + r[2] * e.x) / det,
-           (r[0] * a.y + r[1] * b.y + r[2] * e.y) / det,
-           (r[0] * a.z + r[1] * b.z + r[2] * e.z) / det};
-    } else {
-      std::array<double, 2> lambda{r[0], 0};
-      if (n.size() == 2) {
-        const double g = dot(n[0], n[1]), det = 1 - g * g;
-        lambda = {(r[0] - g * r[1]) / det, (r[1] - g * r[0]) / det};
+    const auto& planes = planes_of[p];
+    auto in_order = [&] {
+      std::vector<std::size_t> chosen;
+      for (std::size_t i = 0; i < planes.size() && chosen.size() < 3; ++i) {
+        n.clear();
+        for (std::size_t k : chosen)
+          n.push_back(planes[k].n);
+        n.push_back(planes[i].n);
+        if (gram_det(n) >= 1e-8) chosen.push_back(i);
       }
+      return chosen;
+    };
+    auto best_conditioned = [&] {
+      std::vector<std::size_t> chosen;
+      std::vector<char> used(planes.size(), 0);
+      while (chosen.size() < 3) {
+        std::size_t best = planes.size();
+        double best_det = 1e-8;
+        for (std::size_t i = 0; i < planes.size(); ++i) {
+          if (used[i]) continue;
+          n.clear();
+          for (std::size_t k : chosen)
+            n.push_back(planes[k].n);
+          n.push_back(planes[i].n);
+          if (const double g = gram_det(n); g > best_det) {
+            best_det = g;
+            best = i;
+          }
+        }
+        if (best == planes.size()) break;
+        used[best] = 1;
+        chosen.push_back(best);
+      }
+      return chosen;
+    };
+    // The smallest move d with n_i . (q + d) = c_i on the chosen planes: d = sum lambda_i n_i,
+    // G lambda = r.
+    auto solve = [&](const std::vector<std::size_t>& chosen) {
+      n.clear();
+      c.clear();
+      for (std::size_t k : chosen) {
+        n.push_back(planes[k].n);
+        c.push_back(planes[k].c);
+      }
+      std::array<double, 3> r{};
       for (std::size_t i = 0; i < n.size(); ++i)
-        d = add(d, mul(lambda[i], n[i]));
+        r[i] = c[i] - dot(n[i], q);
+      Point3 d{0, 0, 0};
+      if (n.size() == 3) {
+        const Point3 a = cross(n[1], n[2]), b = cross(n[2], n[0]), e = cross(n[0], n[1]);
+        const double det = dot(n[0], a);
+        d = {(r[0] * a.x + r[1] * b.x + r[2] * e.x) / det,
+             (r[0] * a.y + r[1] * b.y + r[2] * e.y) / det,
+             (r[0] * a.z + r[1] * b.z + r[2] * e.z) / det};
+      } else {
+        std::array<double, 2> lambda{r[0], 0};
+        if (n.size() == 2) {
+          const double g = dot(n[0], n[1]), det = 1 - g * g;
+          lambda = {(r[0] - g * r[1]) / det, (r[1] - g * r[0]) / det};
+        }
+        for (std::size_t i = 0; i < n.size(); ++i)
+          d = add(d, mul(lambda[i], n[i]));
+      }
+      return d;
+    };
+    auto farthest_plane = [&](const Point3& x) {
+      double worst = 0;
+      for (const PlaneEquation& e : planes)
+        worst = std::max(worst, std::fabs(dot(e.n, x) - e.c));
+      return worst;
+    };
+    auto conditioning = [&](const std::vector<std::size_t>& chosen) {
+      n.clear();
+      for (std::size_t k : chosen)
+        n.push_back(planes[k].n);
+      return gram_det(n);
+    };
+    // The other choice is tried only where the first is ill-conditioned (below 1e-4: chosen
+    // planes within about 0.6 degrees of dependent). Elsewhere the nearer choice is not the
+    // better one for the facets' splits that follow: always taking it gives
+    // cgal/double-torus-example.off one more split and theta* 0.83 degrees against 1.79.
+    const std::vector<std::size_t> first = in_order(), other = best_conditioned();
+    Point3 d = solve(first);
+    if (other != first && conditioning(first) < 1e-4) {
+      const Point3 d_other = solve(other);
+      if (farthest_plane(add(q, d_other)) < farthest_plane(add(q, d))) d = d_other;
     }
     const double m = norm(d);
     if (m == 0) continue;

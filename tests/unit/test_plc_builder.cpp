@@ -363,6 +363,28 @@ TEST(PlaneSnap, MovesOntoTheLineOfTwoPlanesRefusesFarMovesAndLeftOutPlanes) {
   EXPECT_NEAR(r.largest, std::sqrt(5) * 1e-7, 1e-20);
 }
 
+// A corner on four planes (cgal/mpi.off's point 18): two nearly parallel ones, A and B, 0.16
+// degrees apart, and two across them, X and Y, all four meeting to within 1e-8. Put on the first
+// three in order, A, B and X, the point runs along the ill-conditioned line of A and B and ends
+// far off Y (the move was refused, and both sides split into needles). The best-conditioned
+// three, A, X and Y, leave it within 1e-8 of B.
+TEST(PlaneSnap, ChoosesWellConditionedPlanesOverNearlyParallelOnes) {
+  using importers::PlaneEquation;
+  const double a = 0.002, e = 1e-10;
+  const double s = 1 / std::sqrt(1 + a * a);
+  const PlaneEquation A{{-a * s, 0, s}, 0};    // z = a x
+  const PlaneEquation B{{0, -a * s, s}, 1e-8}; // z = a y, shifted by 1e-8 (data rounding)
+  const PlaneEquation X{{1, 0, 0}, 1}, Y{{0, 1, 0}, 1 + e};
+  std::vector<Point3> p{{1 + 2e-7, 1 - 1e-7, a + 3e-7}};
+  const auto r = importers::snap_to_planes(p, {{A, B, X, Y}}, {1e-6});
+  EXPECT_EQ(r.moved, 1u);
+  EXPECT_EQ(r.refused, 0u);
+  for (const PlaneEquation& plane : {A, B, X, Y})
+    EXPECT_LT(std::fabs(geom::dot(plane.n, p[0]) - plane.c), 2e-8);
+  EXPECT_EQ(p[0].x, 1);
+  EXPECT_EQ(p[0].y, 1 + e);
+}
+
 // Two points apart along a plane's normal by less than the tolerance would both land on the same
 // point of the plane: a segment between them would have no length (fuzz_read_off). The second
 // move is taken back, and so is a third point's that lands on the first one's former place.
