@@ -485,17 +485,21 @@ TEST(PlcBuilder, FittedPlaneOfAFloatPolygonWithAThinNotchIsTheFlattest) {
 // On cgal/mpi.off, point 18 lies on four faces that are not triangles, whose planes do not meet
 // in one point, so some must be split. Split all at once (eleven), face 44 fell into triangles,
 // and since corner 83 lies on the line from 86 to 26, every triangulation of it has a needle of
-// 0.0046 degrees at 18. Split one per corner and round, flattest planes first, four are, and
-// 44 is not: what is left at 18 is the angle of the input's faces 44 and 48, 0.0099 degrees.
+// 0.0046 degrees at 18. Split one per corner and round, flattest planes first, four were, 48
+// among them (a needle of 0.0099 degrees at 18, where its diagonal from 15 runs beside 44's edge
+// to 26). Put on its best-conditioned planes, point 18 keeps both sides whole: what is left is
+// the angle of the input's own notch corners, 0.069 degrees.
 TEST(PlcBuilder, MpiSplitsFewFacesAndNoNeedle) {
   COLLARMESH_CORPUS_OR_SKIP(probe, "cgal/mpi.off");
   const auto a = analyze(importers::read_any(corpus("cgal/mpi.off")));
   ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
   EXPECT_EQ(a.built.report.non_planar_polygons_split, 0u);
-  EXPECT_LE(a.built.report.facets_split_not_flat, 4u);
-  std::size_t from_44 = 0;
-  for (const auto& f : a.plc().facets)
-    from_44 += std::count(f.input_polygons.begin(), f.input_polygons.end(), 44u);
-  EXPECT_EQ(from_44, 1u);
-  EXPECT_GT(a.angles.theta_star_deg(), 0.0098);
+  EXPECT_LE(a.built.report.facets_split_not_flat, 3u);
+  for (const std::uint32_t side : {44u, 48u}) {
+    std::size_t from_side = 0;
+    for (const auto& f : a.plc().facets)
+      from_side += std::count(f.input_polygons.begin(), f.input_polygons.end(), side);
+    EXPECT_EQ(from_side, 1u) << "input polygon " << side;
+  }
+  EXPECT_GT(a.angles.theta_star_deg(), 0.068);
 }
