@@ -407,7 +407,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   // meet: cgal/double-torus-example.off) is no plane face: it is merged again as double data
   // would be (the seed polygon's plane, 1e-9 of the diagonal), then split into its polygons, and
   // a polygon into triangles, and the moves are solved anew from the points as read, until every
-  // facet is flat as a double-precision one must be. Each round splits at least one facet, so
+  // facet is flat to rounding (below). Each round splits at least one facet, so
   // the rounds end. (The CAD reader puts its planar faces' points on the B-rep's planes itself.)
   if (soup.single_precision) {
     const std::vector<Point3> original = welded;
@@ -469,7 +469,15 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
           hi = std::max(hi, dot(groups[g].normal, welded[v]));
         });
         spread[g] = hi - lo;
-        is_flat[g] = !(spread[g] > 2 * flat);
+        // Flat to rounding, a thousandth of the double-precision tolerance: a corner put on
+        // three of its planes may end off a fourth that it was farther from before, and the
+        // collar and the refinement place points on a facet by its normal, which a facet not
+        // flat tilts against its triangles. On cgal/mpi.off quad 42 ended 1.3e-9 out of plane
+        // (a needle between its corners 5 and 18, 0.019 apart, tilts a triangle 2.8e-7 at the
+        // far corner), mesh vertices on it lay up to 1.7e-8 off the plane of three of its
+        // corners, and `collarmesh verify` found 3.5 of its 8.0 units of area covered. Split,
+        // its triangles are flat.
+        is_flat[g] = !(spread[g] > 2e-3 * flat);
       }
       if (std::all_of(is_flat.begin(), is_flat.end(), [](char f) { return f; })) break;
       // A facet that is not flat waits while a smaller one that is not flat shares a corner with

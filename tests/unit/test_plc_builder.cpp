@@ -502,4 +502,6 @@ TEST(PlcBuilder, MpiSplitsFewFacesAndNoNeedle) {
     EXPECT_EQ(from_side, 1u) << "input polygon " << side;
   }
   EXPECT_GT(a.angles.theta_star_deg(), 0.068);
+  // Flat to rounding: quad 42, left 1.3e-9 off its plane at point 18, is split instead.
+  EXPECT_LT(a.validation.max_planarity_deviation, 1e-13);
 }
