@@ -397,7 +397,8 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     if (!taken[seed])
       groups.push_back(grow(seed, rep.coplanar_tolerance_abs, soup.single_precision));
 
-  // 3b. Facets of single-precision data made flat: the corners of a merged facet, or of a
+  // 3b. Facets made flat (all of single-precision data, and double data with a facet not flat
+  // to rounding): the corners of a merged facet, or of a
   // polygon of more than three, lie within the coplanar tolerance of a plane, not on it, and the
   // tetrahedralization of such a noisy plane is full of slivers whose huge circumspheres make
   // every later insertion near it conflict with thousands of cells (cgal/am.off's conformity
@@ -409,9 +410,43 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   // a polygon into triangles, and the moves are solved anew from the points as read, until every
   // facet is flat to rounding (below). Each round splits at least one facet, so
   // the rounds end. (The CAD reader puts its planar faces' points on the B-rep's planes itself.)
-  if (soup.single_precision) {
+  // Calls visit(v) on every corner of every member of g (a corner shared by members, once each).
+  auto corners = [&](const Group& g, auto visit) {
+    for (auto m : g.members)
+      for (PointId v : work[m].loops[0])
+        visit(v);
+  };
+  auto needs_plane = [&](const Group& g) {
+    if (!g.flatten || !(norm(g.normal) > 0)) return false;
+    const auto& loops = work[g.members[0]].loops;
+    return g.members.size() > 1 || (loops.size() == 1 && loops[0].size() > 3);
+  };
+  // Half the slab along its normal that holds g's corners, as the validation measures it.
+  auto spread_of = [&](const Group& g) {
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    corners(g, [&](PointId v) {
+      lo = std::min(lo, dot(g.normal, welded[v]));
+      hi = std::max(hi, dot(g.normal, welded[v]));
+    });
+    return hi - lo;
+  };
+  // Flat to rounding, a thousandth of the double-precision tolerance: a corner put on three of
+  // its planes may end off a fourth that it was farther from before, and the collar and the
+  // refinement place points on a facet by its normal, which a facet not flat tilts against its
+  // triangles. On cgal/mpi.off quad 42 ended 1.3e-9 out of plane (a needle between its corners 5
+  // and 18, 0.019 apart, tilts a triangle 2.8e-7 at the far corner), mesh vertices on it lay up to
+  // 1.7e-8 off the plane of three of its corners, and `collarmesh verify` found 3.5 of its 8.0
+  // units of area covered. Split, its triangles are flat.
+  const double flat = kDefaultCoplanarTolerance * rep.diagonal, flat_to_rounding = 2e-3 * flat;
+  // Double data is flat as written, or it is taken through the same rounds: a TetGen quad with a
+  // corner 1e-8 off the plane of the others (within the tolerance, 1e-9 of the diagonal) and a
+  // short edge had 12.5 of its 19.9 units of area covered (tests/data/prism-tilted-quad.poly).
+  const bool noisy =
+      soup.single_precision || std::any_of(groups.begin(), groups.end(), [&](const Group& g) {
+        return needs_plane(g) && spread_of(g) > flat_to_rounding;
+      });
+  if (noisy) {
     const std::vector<Point3> original = welded;
-    const double flat = kDefaultCoplanarTolerance * rep.diagonal;
     // How far a corner may move: twice the tolerance, or a hundredth of its shortest edge. Where
     // two of its planes meet at a tiny dihedral angle (the quads of a finely faceted gear flank,
     // 0.06 degrees apart on cgal/pinion_small.off) their intersection is ill-conditioned and the
@@ -429,17 +464,6 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     std::vector<double> limit(welded.size(), 2 * rep.coplanar_tolerance_abs);
     for (std::size_t v = 0; v < welded.size(); ++v)
       if (std::isfinite(shortest[v])) limit[v] = std::max(limit[v], kTangentialMove * shortest[v]);
-    // Calls visit(v) on every corner of every member of g (a corner shared by members, once each).
-    auto corners = [&](const Group& g, auto visit) {
-      for (auto m : g.members)
-        for (PointId v : work[m].loops[0])
-          visit(v);
-    };
-    auto needs_plane = [&](const Group& g) {
-      if (!g.flatten || !(norm(g.normal) > 0)) return false;
-      const auto& loops = work[g.members[0]].loops;
-      return g.members.size() > 1 || (loops.size() == 1 && loops[0].size() > 3);
-    };
     for (;;) {
       welded = original;
       std::vector<std::vector<PlaneEquation>> planes_of(welded.size());
@@ -458,26 +482,13 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
       rep.points_flattened = snap.moved;
       rep.max_flatten_move = snap.largest;
       rep.flatten_refused = snap.refused;
-      // Flat as the validation measures it: half the slab along the normal that holds them.
+      // Which facets are flat to rounding now.
       std::vector<char> is_flat(groups.size(), 1);
       std::vector<double> spread(groups.size(), 0);
       for (std::size_t g = 0; g < groups.size(); ++g) {
         if (!needs_plane(groups[g])) continue;
-        double lo = HUGE_VAL, hi = -HUGE_VAL;
-        corners(groups[g], [&](PointId v) {
-          lo = std::min(lo, dot(groups[g].normal, welded[v]));
-          hi = std::max(hi, dot(groups[g].normal, welded[v]));
-        });
-        spread[g] = hi - lo;
-        // Flat to rounding, a thousandth of the double-precision tolerance: a corner put on
-        // three of its planes may end off a fourth that it was farther from before, and the
-        // collar and the refinement place points on a facet by its normal, which a facet not
-        // flat tilts against its triangles. On cgal/mpi.off quad 42 ended 1.3e-9 out of plane
-        // (a needle between its corners 5 and 18, 0.019 apart, tilts a triangle 2.8e-7 at the
-        // far corner), mesh vertices on it lay up to 1.7e-8 off the plane of three of its
-        // corners, and `collarmesh verify` found 3.5 of its 8.0 units of area covered. Split,
-        // its triangles are flat.
-        is_flat[g] = !(spread[g] > 2e-3 * flat);
+        spread[g] = spread_of(groups[g]);
+        is_flat[g] = !(spread[g] > flat_to_rounding);
       }
       if (std::all_of(is_flat.begin(), is_flat.end(), [](char f) { return f; })) break;
       // A facet that is not flat waits while a smaller one that is not flat shares a corner with

@@ -5,6 +5,7 @@
 #   cube with no tetrahedron above mu = 2; the box's cavity (a hole point) removed;
 # - wedge.smesh (5.7 degrees) and wedge1.smesh (1 degree): terminate, Delaunay, conforming; the
 #   tetrahedra above mu are counted, with how many verify finds in the collar region;
+# - prism-tilted-quad.poly (double data, a quad 1e-8 out of plane, a short edge): conforming;
 # - the three output formats, the seed's parameters, the usage errors, and the vertex guard.
 set -u
 cm=$1; data=$2; work=$3
@@ -34,6 +35,7 @@ check box-with-hole.poly box.node
 check wedge.smesh wedge.mesh
 "$cm" mesh "$data/wedge.smesh" -o wedge.vtu > /dev/null 2>&1 || { echo "FAIL: mesh -o wedge.vtu"; fail=1; }
 check wedge1.smesh wedge1.mesh
+check prism-tilted-quad.poly prism.mesh
 
 /usr/bin/python3 - <<'PY' || fail=1
 import json

@@ -331,7 +331,8 @@ TEST(PlcBuilder, FloatRoundedFacesMergeAndAreMadeFlat) {
   EXPECT_EQ(a.built.report.flatten_refused, 0u);
   EXPECT_LT(a.validation.max_planarity_deviation, 1e-14);
 
-  // A tolerance the user gave is kept, and nothing is moved when the data is not single.
+  // A tolerance the user gave is kept. As double data the faces stay triangles and quads, and
+  // the quads within its tolerance (1e-9 of the diagonal) but not flat to rounding are made flat.
   importers::BuildOptions o;
   o.coplanar_tolerance = 1e-12;
   const auto b = analyze(soup, o);
@@ -339,7 +340,39 @@ TEST(PlcBuilder, FloatRoundedFacesMergeAndAreMadeFlat) {
   EXPECT_GT(b.plc().facets.size(), 6u);
   SurfaceSoup doubles = soup;
   doubles.single_precision = false;
-  EXPECT_EQ(analyze(doubles).built.report.points_flattened, 0u);
+  const auto d = analyze(doubles);
+  EXPECT_TRUE(d.issues().empty()) << d.issues()[0].message;
+  EXPECT_GT(d.built.report.points_flattened, 0u);
+  EXPECT_LE(d.built.report.max_flatten_move, 2 * d.built.report.coplanar_tolerance_abs);
+  EXPECT_LT(d.validation.max_planarity_deviation, 1e-14);
+}
+
+// Double data planar only within its tolerance (1e-9 of the diagonal) goes through the same
+// rounds as single-precision data: a quad with a corner 1e-8 off the plane of the other three
+// and a short edge (tests/data/prism-tilted-quad.poly) tilted the collar's points off its
+// triangles. Its corners are put on one plane; an exact prism is left as it is.
+TEST(PlcBuilder, DoubleDataOffItsPlaneIsMadeFlatExactDataIsNot) {
+  auto prism = [](double lift) {
+    const std::vector<Point3> q = {
+        {0, 10, 0}, {10, 10, 0}, {6.024, 6.024, lift}, {6.0048, 6.024, 0}};
+    std::vector<Point3> pts = q;
+    for (const auto& p : q)
+      pts.push_back({p.x, p.y, 1});
+    std::vector<std::vector<std::uint32_t>> faces = {{0, 3, 2, 1}, {4, 5, 6, 7}};
+    for (std::uint32_t i = 0; i < 4; ++i)
+      faces.push_back({i, (i + 1) % 4, (i + 1) % 4 + 4, i + 4});
+    return soup_of(pts, faces, true);
+  };
+  const auto tilted = analyze(prism(1e-8));
+  EXPECT_TRUE(tilted.issues().empty()) << tilted.issues()[0].message;
+  EXPECT_FALSE(tilted.built.report.coplanar_single_precision);
+  EXPECT_EQ(tilted.plc().facets.size(), 6u);
+  EXPECT_GT(tilted.built.report.points_flattened, 0u);
+  EXPECT_LE(tilted.built.report.max_flatten_move, 1e-8);
+  EXPECT_LT(tilted.validation.max_planarity_deviation, 1e-15);
+  const auto exact = analyze(prism(0));
+  EXPECT_EQ(exact.built.report.points_flattened, 0u);
+  EXPECT_EQ(exact.plc().points[2].z, 0);
 }
 
 TEST(PlaneSnap, MovesOntoTheLineOfTwoPlanesRefusesFarMovesAndLeftOutPlanes) {
