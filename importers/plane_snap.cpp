@@ -151,7 +151,9 @@ SnapResult snap_to_planes(std::vector<Point3>& points,
   // which CGAL's segment-triangle intersection does not take). Such moves are taken back, until
   // none is left: where all are, the points are as they came, apart.
   std::vector<std::size_t> order(points.size());
-  for (bool again = true; again;) {
+  // With no move there is nothing to take back (the rounds of the flatness pass call this once
+  // per round, each time for all the points).
+  for (bool again = std::any_of(move.begin(), move.end(), [](double m) { return m > 0; }); again;) {
     again = false;
     for (std::size_t i = 0; i < order.size(); ++i)
       order[i] = i;
