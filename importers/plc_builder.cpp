@@ -438,13 +438,26 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   // 1.7e-8 off the plane of three of its corners, and `collarmesh verify` found 3.5 of its 8.0
   // units of area covered. Split, its triangles are flat.
   const double flat = kDefaultCoplanarTolerance * rep.diagonal, flat_to_rounding = 2e-3 * flat;
-  // Double data is flat as written, or it is taken through the same rounds: a TetGen quad with a
-  // corner 1e-8 off the plane of the others (within the tolerance, 1e-9 of the diagonal) and a
-  // short edge had 12.5 of its 19.9 units of area covered (tests/data/prism-tilted-quad.poly).
-  const bool noisy =
-      soup.single_precision || std::any_of(groups.begin(), groups.end(), [&](const Group& g) {
-        return needs_plane(g) && spread_of(g) > flat_to_rounding;
-      });
+  // Double data is flat as written, or its facets within the tolerance (1e-9 of the diagonal)
+  // are put on their planes, once, by moves within twice the tolerance: a TetGen quad with a
+  // corner 1e-8 off the plane of the others and a short edge had 12.5 of its 19.9 units of area
+  // covered (tests/data/prism-tilted-quad.poly). Nothing of it is split or moved farther: a
+  // facet beyond the tolerance is the input's, and the validation names it.
+  // CAD data is left as it is: its reader puts planar faces on the B-rep's planes, and what it
+  // leaves within the tolerance (triangles of a curved face merged as one facet: 448 corners on
+  // step/bm2_ec_lever-A.stp, 2286 on bug32596_abc_0_13.step) meshes and verifies as written;
+  // making those flat changes parts whose checks take hours.
+  const bool single = soup.single_precision;
+  const bool cad = soup.format == "step" || soup.format == "iges" || soup.format == "brep";
+  std::vector<char> within(groups.size(), 1);
+  bool noisy = single;
+  if (!single && !cad)
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      if (!needs_plane(groups[g])) continue;
+      const double spread = spread_of(groups[g]);
+      within[g] = spread <= 2 * rep.coplanar_tolerance_abs;
+      noisy = noisy || (within[g] && spread > flat_to_rounding);
+    }
   if (noisy) {
     const std::vector<Point3> original = welded;
     // How far a corner may move: twice the tolerance, or a hundredth of its shortest edge. Where
@@ -463,12 +476,13 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         }
     std::vector<double> limit(welded.size(), 2 * rep.coplanar_tolerance_abs);
     for (std::size_t v = 0; v < welded.size(); ++v)
-      if (std::isfinite(shortest[v])) limit[v] = std::max(limit[v], kTangentialMove * shortest[v]);
+      if (single && std::isfinite(shortest[v]))
+        limit[v] = std::max(limit[v], kTangentialMove * shortest[v]);
     for (;;) {
       welded = original;
       std::vector<std::vector<PlaneEquation>> planes_of(welded.size());
       for (std::size_t g = 0; g < groups.size(); ++g) {
-        if (!needs_plane(groups[g])) continue;
+        if (!needs_plane(groups[g]) || !(single || within[g])) continue;
         double c = 0;
         std::size_t count = 0;
         corners(groups[g], [&](PointId v) {
@@ -490,7 +504,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
         spread[g] = spread_of(groups[g]);
         is_flat[g] = !(spread[g] > flat_to_rounding);
       }
-      if (std::all_of(is_flat.begin(), is_flat.end(), [](char f) { return f; })) break;
+      if (!single || std::all_of(is_flat.begin(), is_flat.end(), [](char f) { return f; })) break;
       // A facet that is not flat waits while a smaller one that is not flat shares a corner with
       // it: a corner refused its moves by a pair of small polygons at a tiny dihedral angle
       // leaves a large face beside them unflat too (cgal/pinion_small.off: each cap, 415

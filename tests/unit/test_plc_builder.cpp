@@ -331,8 +331,9 @@ TEST(PlcBuilder, FloatRoundedFacesMergeAndAreMadeFlat) {
   EXPECT_EQ(a.built.report.flatten_refused, 0u);
   EXPECT_LT(a.validation.max_planarity_deviation, 1e-14);
 
-  // A tolerance the user gave is kept. As double data the faces stay triangles and quads, and
-  // the quads within its tolerance (1e-9 of the diagonal) but not flat to rounding are made flat.
+  // A tolerance the user gave is kept. As double data its facets are merged at that data's
+  // tolerance (1e-9 of the diagonal); those within it are put on their planes by moves within
+  // twice the tolerance, and the others are not repaired: the validation names them.
   importers::BuildOptions o;
   o.coplanar_tolerance = 1e-12;
   const auto b = analyze(soup, o);
@@ -341,10 +342,10 @@ TEST(PlcBuilder, FloatRoundedFacesMergeAndAreMadeFlat) {
   SurfaceSoup doubles = soup;
   doubles.single_precision = false;
   const auto d = analyze(doubles);
-  EXPECT_TRUE(d.issues().empty()) << d.issues()[0].message;
-  EXPECT_GT(d.built.report.points_flattened, 0u);
   EXPECT_LE(d.built.report.max_flatten_move, 2 * d.built.report.coplanar_tolerance_abs);
-  EXPECT_LT(d.validation.max_planarity_deviation, 1e-14);
+  EXPECT_EQ(d.built.report.facets_split_not_flat, 0u);
+  for (const auto& issue : d.issues())
+    EXPECT_NE(issue.message.find("not planar"), std::string::npos) << issue.message;
 }
 
 // Double data planar only within its tolerance (1e-9 of the diagonal) goes through the same

@@ -145,20 +145,29 @@ TEST(VerifyMesh, FacetPlanarWithinItsThicknessIsCoveredOnce) {
   const auto a = analyze(soup_of(p, {{0, 1, 2, 3}, {1, 0, 4}, {2, 1, 4}, {3, 2, 4}, {0, 3, 4}}), o);
   ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
   ASSERT_EQ(a.plc().facets.size(), 5u);
-  TetMesh m;
-  m.points = a.plc().points;
-  auto id = [&](const Point3& x) {
-    return std::uint32_t(std::find(m.points.begin(), m.points.end(), x) - m.points.begin());
+  // The import puts the quad's corners on one plane; a PLC may come to verify as it is (a foreign
+  // mesh's input): the dent is put back.
+  Plc plc = a.plc();
+  auto nearest = [&](const Point3& x) {
+    std::uint32_t best = 0;
+    for (std::uint32_t i = 1; i < plc.points.size(); ++i)
+      if (geom::dist(plc.points[i], x) < geom::dist(plc.points[best], x)) best = i;
+    return best;
   };
-  const std::uint32_t q0 = id(p[0]), q1 = id(p[1]), q2 = id(p[2]), q3 = id(p[3]), apex = id(p[4]);
+  const std::uint32_t q0 = nearest(p[0]), q1 = nearest(p[1]), q2 = nearest(p[2]),
+                      q3 = nearest(p[3]), apex = nearest(p[4]);
+  for (std::uint32_t i = 0; i < 5; ++i)
+    plc.points[nearest(p[i])] = p[i];
+  TetMesh m;
+  m.points = plc.points;
   // Below the diagonal q0 q2 (the lower of the two: q2 is dented down).
   m.tets = {{q0, q1, q2, apex}, {q0, q2, q3, apex}};
-  auto v = check_mesh(a.plc(), triangles_of(a), m);
+  auto v = check_mesh(plc, triangles_of(a), m);
   EXPECT_TRUE(v.conformity.holds) << v.summary();
   EXPECT_LE(v.conformity.worst_facet_error, 1e-12) << v.conformity.worst_facet;
   // The sliver between the diagonals: the top is now the triangles on q1 q3.
   m.tets.push_back({q0, q1, q2, q3});
-  v = check_mesh(a.plc(), triangles_of(a), m);
+  v = check_mesh(plc, triangles_of(a), m);
   EXPECT_TRUE(v.conformity.holds) << v.summary();
   EXPECT_LE(v.conformity.worst_facet_error, 1e-12) << v.conformity.worst_facet;
 }
