@@ -397,9 +397,9 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     if (!taken[seed])
       groups.push_back(grow(seed, rep.coplanar_tolerance_abs, soup.single_precision));
 
-  // 3b. Facets made flat (all of single-precision data, and double data with a facet not flat
-  // to rounding): the corners of a merged facet, or of a
-  // polygon of more than three, lie within the coplanar tolerance of a plane, not on it, and the
+  // 3b. Facets made flat (single-precision data; double data below): the corners of a merged
+  // facet, or of a polygon of more than three, lie within the coplanar tolerance of a plane, not
+  // on it, and the
   // tetrahedralization of such a noisy plane is full of slivers whose huge circumspheres make
   // every later insertion near it conflict with thousands of cells (cgal/am.off's conformity
   // crawled so). Each corner moves to the nearest point of its facets' planes (the fitted plane
@@ -409,7 +409,7 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
   // would be (the seed polygon's plane, 1e-9 of the diagonal), then split into its polygons, and
   // a polygon into triangles, and the moves are solved anew from the points as read, until every
   // facet is flat to rounding (below). Each round splits at least one facet, so
-  // the rounds end. (The CAD reader puts its planar faces' points on the B-rep's planes itself.)
+  // the rounds end.
   // Calls visit(v) on every corner of every member of g (a corner shared by members, once each).
   auto corners = [&](const Group& g, auto visit) {
     for (auto m : g.members)
