@@ -71,7 +71,7 @@ add_test(NAME e2e_groom_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/groom_cli.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_TEST_DATA} ${CMAKE_CURRENT_BINARY_DIR}/e2e_groom)
 # The corpus sweep of `groom`: every file inspect accepts grooms with all five verdicts. The
-# largest (mpi.off, 1.3 million points) takes about a minute, the whole sweep about 4 (232 s).
+# largest (bug32596_abc_0_13.step, 547188 points) takes 26 s, the whole sweep 111 s (at 4e80993).
 add_test(NAME e2e_corpus_groom
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/corpus_groom.sh $<TARGET_FILE:collarmesh>
           ${COLLARMESH_CORPUS} ${CMAKE_CURRENT_BINARY_DIR}/e2e_corpus_groom)
