@@ -237,6 +237,7 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
   // Facets: covered area against the area of their triangulation.
   v.facets = plc.facets.size();
   std::vector<double> covered(plc.facets.size(), 0), facet_area(plc.facets.size(), 0);
+  std::vector<double> covered_plus(plc.facets.size(), 0), covered_minus(plc.facets.size(), 0);
   std::vector<Box> facet_boxes, face_boxes;
   // A facet is planar within the importer's coplanar tolerance, not exactly (polygons merged as
   // coplanar, coordinates read as floats): a point lies on it when it is within the facet's own
@@ -276,14 +277,27 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
       if (std::fabs(fr.height(P[fc[k]])) > facet_tol[f]) return;
     // A facet planar only within its thickness can carry a layer of slivers as thin (their
     // corners on it at slightly different heights): a face counts when a tetrahedron on it is
-    // not such a sliver, so that the layer counts once, at its face toward the domain.
+    // not such a sliver, so that the layer counts once, at its face toward the domain. Each
+    // side's count is kept too (the faces with a tetrahedron that is not flat on that side):
+    // a flat layer between two regions has faces toward both, and is counted twice above.
     auto sliver = [&](std::uint32_t t) {
       for (std::uint32_t c : mesh.tets[t])
         if (std::fabs(fr.height(P[c])) > facet_tol[f]) return false;
       return true;
     };
+    // The side of the facet's plane where tetrahedron t lies: its corner off the face.
+    auto above = [&](std::uint32_t t) {
+      double h = 0;
+      for (std::uint32_t c : mesh.tets[t])
+        if (c != fc[0] && c != fc[1] && c != fc[2]) h = fr.height(P[c]);
+      return h > 0;
+    };
     const auto& ft = face_tets[face_box.info()];
-    if (sliver(ft[0]) && (ft[1] == no_tet || sliver(ft[1]))) return;
+    const bool flat0 = sliver(ft[0]), flat1 = ft[1] == no_tet || sliver(ft[1]);
+    if (flat0 && flat1) return;
+    bool on_plus = false, on_minus = false;
+    for (int k = 0; k < 2; ++k)
+      if (ft[k] != no_tet && !(k == 0 ? flat0 : flat1)) (above(ft[k]) ? on_plus : on_minus) = true;
     std::array<Flat, 3> face{fr.flat(P[fc[0]]), fr.flat(P[fc[1]]), fr.flat(P[fc[2]])};
     if (signed_area(face) < 0) std::swap(face[1], face[2]);
     auto lo = [](const std::array<Flat, 3>& t, auto c) {
@@ -296,8 +310,12 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
     auto w = [](const Flat& x) { return x.v; };
     const double u0 = lo(face, u), u1 = hi(face, u), w0 = lo(face, w), w1 = hi(face, w);
     for (const auto& t : flat_tri[f])
-      if (lo(t, u) <= u1 && u0 <= hi(t, u) && lo(t, w) <= w1 && w0 <= hi(t, w))
-        covered[f] += overlap_area(face, t);
+      if (lo(t, u) <= u1 && u0 <= hi(t, u) && lo(t, w) <= w1 && w0 <= hi(t, w)) {
+        const double a = overlap_area(face, t);
+        covered[f] += a;
+        if (on_plus) covered_plus[f] += a;
+        if (on_minus) covered_minus[f] += a;
+      }
   };
   CGAL::box_intersection_d(face_boxes.begin(), face_boxes.end(), facet_boxes.begin(),
                            facet_boxes.end(), on_facet);
@@ -333,8 +351,24 @@ void check_conformity(std::vector<std::vector<std::uint32_t>>& seg_vertices, con
       ++v.facets_outside;
       continue;
     }
-    const double err =
-        facet_area[f] > 0 ? std::fabs(covered[f] - facet_area[f]) / facet_area[f] : 1;
+    // Covered once, or on each side where the domain meets it once (and on the other not at
+    // all, or once too): a flat layer between two regions (cocircular points on two coplanar
+    // facets across a segment, step/trj2_as1-ug-214.stp) is covered once from each side, and
+    // twice by the faces with a tetrahedron that is not flat.
+    const double area = facet_area[f];
+    auto off = [&](double c) { return area > 0 ? std::fabs(c - area) / area : 1.0; };
+    auto off_or_none = [&](double c) {
+      return area > 0 ? std::min(std::fabs(c - area), std::fabs(c)) / area : 1.0;
+    };
+    double err = off(covered[f]);
+    if (err > max_error) {
+      const double by_plus = std::max(off(covered_plus[f]), off_or_none(covered_minus[f]));
+      const double by_minus = std::max(off(covered_minus[f]), off_or_none(covered_plus[f]));
+      if (std::min(by_plus, by_minus) < err) {
+        err = std::min(by_plus, by_minus);
+        covered[f] = by_plus <= by_minus ? covered_plus[f] : covered_minus[f];
+      }
+    }
     auto says = [&]() {
       return fmt::format("facet {}{}: area {:.17g}, covered by mesh faces {:.17g}", f,
                          plc.facets[f].line ? fmt::format(" (line {})", plc.facets[f].line)

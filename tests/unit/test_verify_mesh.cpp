@@ -172,6 +172,47 @@ TEST(VerifyMesh, FacetPlanarWithinItsThicknessIsCoveredOnce) {
   EXPECT_LE(v.conformity.worst_facet_error, 1e-12) << v.conformity.worst_facet;
 }
 
+// A flat tetrahedron between two regions: a square (cocircular corners) inside an octahedron,
+// the pyramid above it split along one diagonal and the one below along the other, the flat
+// tetrahedron of the four corners between them (as CGAL makes it of cocircular points on two
+// coplanar facets across a segment: step/trj2_as1-ug-214.stp). Each side of the square is
+// covered once; the faces with a tetrahedron that is not flat cover it twice.
+TEST(VerifyMesh, FlatLayerBetweenTwoRegionsIsCoveredOnceFromEachSide) {
+  const std::vector<Point3> p = {{0, 0, 0}, {1, 0, 0},     {1, 1, 0},
+                                 {0, 1, 0}, {0.5, 0.5, 1}, {0.5, 0.5, -1}};
+  const auto a = analyze(soup_of(p, {{0, 1, 2, 3},
+                                     {0, 1, 4},
+                                     {1, 2, 4},
+                                     {2, 3, 4},
+                                     {3, 0, 4},
+                                     {1, 0, 5},
+                                     {2, 1, 5},
+                                     {3, 2, 5},
+                                     {0, 3, 5}}));
+  ASSERT_TRUE(a.issues().empty()) << a.issues()[0].message;
+  TetMesh m;
+  m.points = a.plc().points;
+  auto id = [&](const Point3& x) {
+    return std::uint32_t(std::find(m.points.begin(), m.points.end(), x) - m.points.begin());
+  };
+  const std::uint32_t q0 = id(p[0]), q1 = id(p[1]), q2 = id(p[2]), q3 = id(p[3]), top = id(p[4]),
+                      bottom = id(p[5]);
+  m.tets = {{q0, q1, q2, top}, {q0, q2, q3, top}, {q0, q1, q3, bottom}, {q1, q2, q3, bottom}};
+  m.tet_region = {1, 1, 2, 2};
+  // Without the flat tetrahedron the two regions' faces do not match: not this test's matter.
+  m.tets.push_back({q0, q1, q2, q3});
+  m.tet_region.push_back(1);
+  const auto v = check_mesh(a.plc(), triangles_of(a), m);
+  EXPECT_TRUE(v.conformity.holds) << v.summary();
+  EXPECT_LE(v.conformity.worst_facet_error, 1e-12) << v.conformity.worst_facet;
+  // A face missing from one side still fails: no tetrahedron above half of the square.
+  TetMesh half = m;
+  half.tets.erase(half.tets.begin() + 1);
+  half.tet_region.erase(half.tet_region.begin() + 1);
+  const auto w = check_mesh(a.plc(), triangles_of(a), half);
+  EXPECT_FALSE(w.conformity.holds) << w.summary();
+}
+
 TEST(VerifyMesh, DelaunayCountMatchesTheBruteForce) {
   // A random cloud: CGAL's Delaunay tetrahedralization is Delaunay, by the check and by the
   // brute force.
