@@ -15,6 +15,9 @@
 //     the area of its part inside the facet, measured in the facet's plane, and not when every
 //     tetrahedron on it lies within that thickness too (a layer of slivers between two
 //     triangulations of a facet that is not exactly planar counts once, at its domain side).
+//     A flat layer between two regions has faces toward both: the facet then passes when each
+//     side where the domain meets it is covered once (its faces with a tetrahedron that is not
+//     flat on that side), the other side once or not at all.
 // (c) Quality: radius-edge ratio (circumradius over shortest edge) histogram, count and fraction
 //     above mu, dihedral angle range, the worst tetrahedron; and how many tetrahedra above mu
 //     lie in the collar region (collar_region.hpp: its circumcentre near a sharp segment or
