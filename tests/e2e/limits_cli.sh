@@ -2,6 +2,9 @@
 # End-to-end: the limits of `collarmesh mesh` (issue 7): each stops cleanly, with its own exit
 # code and a report, and leaves no output file, whole or in part.
 # - --max-vertices (--max-points): exit 7, the vertex guard's report;
+# - --mu at or below 2: accepted with a warning; at mu = 0.7, just above the least radius-edge
+#   ratio a tetrahedron can have (0.61, the regular one's), nearly every tetrahedron is poor, the
+#   quality phase runs away and the guard ends it with exit 7;
 # - --time-limit: exit 8, where the run was (stderr, and with --json on stdout);
 # - Ctrl-C (SIGINT) while meshing: exit 130, "interrupted during <stage>"; SIGTERM twice: 143 at
 #   once;
@@ -36,6 +39,16 @@ expect 7 "--max-vertices 50" -- "$cm" mesh "$box" -o guard.mesh --max-vertices 5
 says err.txt "stopped at the vertex guard, 50 points" "the vertex guard's report"
 nothing_left guard.mesh
 expect 7 "--max-points 50" -- "$cm" mesh "$box" -o guard.mesh --max-points 50
+
+# mu at or below 2: the termination argument needs mu > 2, so a warning, and the guard ends a run
+# that runs away (issue 4).
+expect 0 "--mu 2 is accepted" -- "$cm" mesh "$box" -o mu2.mesh --mu 2
+says err.txt "warning: mu = 2 is at most 2: the refinement's termination is not guaranteed" "--mu 2's warning"
+expect 7 "--mu 0.7 runs away into the guard" -- "$cm" mesh "$box" -o mu07.mesh --mu 0.7 --max-points 20000
+says err.txt "warning: mu = 0.7 is at most 2" "--mu 0.7's warning"
+says err.txt "the vertex guard stopped the refinement at 20000 vertices (--max-points), about to insert" "--mu 0.7: the guard's report"
+says err.txt "in the quality phase" "--mu 0.7: the guard stopped it in the quality phase"
+nothing_left mu07.mesh
 
 # The time limit.
 expect 8 "--time-limit 0.5" -- "$cm" mesh "$box" -o timed.vtu "${long[@]}" --time-limit 0.5
