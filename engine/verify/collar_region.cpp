@@ -231,6 +231,9 @@ void CollarRegion::add_ball(const Point3& center, double radius) {
 }
 
 bool CollarRegion::contains(const Point3& x) const {
+  // A point not finite (the circumcentre of a flat tetrahedron) lies in no ball, and its grid
+  // cell would be a cast of NaN or infinity to an integer: undefined.
+  if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z)) return false;
   const Impl& I = *impl_;
   for (const auto& [level, l] : I.levels) {
     const double side = Impl::side_of(level), reach = std::ldexp(1.0, level + 1);

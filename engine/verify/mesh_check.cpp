@@ -446,8 +446,9 @@ void report_quality(const TetMesh& mesh, double mu, double sliver_deg, const Col
     ++q.histogram[bin];
     if (ratio > mu) {
       ++q.above_mu;
-      const Point3 x = robust_circumcentre(p[0], p[1], p[2], p[3]);
+      // A flat tetrahedron has no circumcentre: it is placed by its centroid, as a sliver is.
       const Point3 g = mul(0.25, add(add(p[0], p[1]), add(p[2], p[3])));
+      const Point3 x = ratio == HUGE_VAL ? g : robust_circumcentre(p[0], p[1], p[2], p[3]);
       if (in_collar.contains(g, x)) {
         ++q.above_mu_in_collar;
       } else if (q.first_outside_collar.empty()) {

@@ -205,6 +205,11 @@ TEST(VerifyMesh, FlatLayerBetweenTwoRegionsIsCoveredOnceFromEachSide) {
   const auto v = check_mesh(a.plc(), triangles_of(a), m);
   EXPECT_TRUE(v.conformity.holds) << v.summary();
   EXPECT_LE(v.conformity.worst_facet_error, 1e-12) << v.conformity.worst_facet;
+  // The flat tetrahedron is above mu and has no circumcentre: it is placed by its centroid, the
+  // square's centre, 0.5 from the midpoints of the square's sides (segments at 60 degrees to the
+  // octahedron's edges, so in the collar region), not by a circumcentre of NaNs.
+  EXPECT_GE(v.quality.above_mu, 1u);
+  EXPECT_EQ(v.quality.above_mu_in_collar, v.quality.above_mu) << v.quality.first_outside_collar;
   // A face missing from one side still fails: no tetrahedron above half of the square.
   TetMesh half = m;
   half.tets.erase(half.tets.begin() + 1);
