@@ -43,15 +43,19 @@ SnapResult snap_to_planes(std::vector<Point3>& points,
     // it was far off 48, and both sides were split into needles of 0.0099 degrees).
     const Point3 q = points[p];
     const auto& planes = planes_of[p];
+    // The Gram determinant of the chosen planes' normals, with plane `extra` too if given.
+    auto conditioning = [&](const std::vector<std::size_t>& chosen,
+                            std::size_t extra = std::size_t(-1)) {
+      n.clear();
+      for (std::size_t k : chosen)
+        n.push_back(planes[k].n);
+      if (extra != std::size_t(-1)) n.push_back(planes[extra].n);
+      return gram_det(n);
+    };
     auto in_order = [&] {
       std::vector<std::size_t> chosen;
-      for (std::size_t i = 0; i < planes.size() && chosen.size() < 3; ++i) {
-        n.clear();
-        for (std::size_t k : chosen)
-          n.push_back(planes[k].n);
-        n.push_back(planes[i].n);
-        if (gram_det(n) >= 1e-8) chosen.push_back(i);
-      }
+      for (std::size_t i = 0; i < planes.size() && chosen.size() < 3; ++i)
+        if (conditioning(chosen, i) >= 1e-8) chosen.push_back(i);
       return chosen;
     };
     auto best_conditioned = [&] {
@@ -60,17 +64,11 @@ SnapResult snap_to_planes(std::vector<Point3>& points,
       while (chosen.size() < 3) {
         std::size_t best = planes.size();
         double best_det = 1e-8;
-        for (std::size_t i = 0; i < planes.size(); ++i) {
-          if (used[i]) continue;
-          n.clear();
-          for (std::size_t k : chosen)
-            n.push_back(planes[k].n);
-          n.push_back(planes[i].n);
-          if (const double g = gram_det(n); g > best_det) {
+        for (std::size_t i = 0; i < planes.size(); ++i)
+          if (const double g = used[i] ? 0 : conditioning(chosen, i); g > best_det) {
             best_det = g;
             best = i;
           }
-        }
         if (best == planes.size()) break;
         used[best] = 1;
         chosen.push_back(best);
@@ -113,21 +111,18 @@ SnapResult snap_to_planes(std::vector<Point3>& points,
         worst = std::max(worst, std::fabs(dot(e.n, x) - e.c));
       return worst;
     };
-    auto conditioning = [&](const std::vector<std::size_t>& chosen) {
-      n.clear();
-      for (std::size_t k : chosen)
-        n.push_back(planes[k].n);
-      return gram_det(n);
-    };
     // The other choice is tried only where the first is ill-conditioned (below 1e-4: chosen
     // planes within about 0.6 degrees of dependent). Elsewhere the nearer choice is not the
     // better one for the facets' splits that follow: always taking it gives
     // cgal/double-torus-example.off one more split and theta* 0.83 degrees against 1.79.
-    const std::vector<std::size_t> first = in_order(), other = best_conditioned();
+    const std::vector<std::size_t> first = in_order();
     Point3 d = solve(first);
-    if (other != first && conditioning(first) < 1e-4) {
-      const Point3 d_other = solve(other);
-      if (farthest_plane(add(q, d_other)) < farthest_plane(add(q, d))) d = d_other;
+    if (conditioning(first) < 1e-4) {
+      const std::vector<std::size_t> other = best_conditioned();
+      if (other != first) {
+        const Point3 d_other = solve(other);
+        if (farthest_plane(add(q, d_other)) < farthest_plane(add(q, d))) d = d_other;
+      }
     }
     const double m = norm(d);
     if (m == 0) continue;

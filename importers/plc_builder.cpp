@@ -397,19 +397,18 @@ BuildResult build_plc(const SurfaceSoup& soup, const BuildOptions& options) {
     if (!taken[seed])
       groups.push_back(grow(seed, rep.coplanar_tolerance_abs, soup.single_precision));
 
-  // 3b. Facets made flat (single-precision data; double data below): the corners of a merged
-  // facet, or of a polygon of more than three, lie within the coplanar tolerance of a plane, not
-  // on it, and the
-  // tetrahedralization of such a noisy plane is full of slivers whose huge circumspheres make
-  // every later insertion near it conflict with thousands of cells (cgal/am.off's conformity
-  // crawled so). Each corner moves to the nearest point of its facets' planes (the fitted plane
-  // of a merged facet, Newell's of a polygon). A facet whose corners cannot all go onto its plane
-  // (a corner on more planes than it can meet, as where non-planar quads of a curved surface
-  // meet: cgal/double-torus-example.off) is no plane face: it is merged again as double data
-  // would be (the seed polygon's plane, 1e-9 of the diagonal), then split into its polygons, and
-  // a polygon into triangles, and the moves are solved anew from the points as read, until every
-  // facet is flat to rounding (below). Each round splits at least one facet, so
-  // the rounds end.
+  // 3b. Facets made flat (single-precision data; double data below): the corners of a merged facet,
+  // or of a polygon of more than three, lie within the coplanar tolerance of a plane, not on it,
+  // and the tetrahedralization of such a noisy plane is full of slivers whose huge circumspheres
+  // make every later insertion near it conflict with thousands of cells (cgal/am.off's conformity
+  // crawled so). Each corner moves to the nearest point of its facets' planes (the fitted plane of
+  // a merged facet, Newell's of a polygon). A facet whose corners cannot all go onto its plane (a
+  // corner on more planes than it can meet, as where non-planar quads of a curved surface meet:
+  // cgal/double-torus-example.off) is no plane face: it is merged again as double data would be
+  // (the seed polygon's plane, 1e-9 of the diagonal), then split into its polygons, and a polygon
+  // into triangles, and the moves are solved anew from the points as read, until every facet is
+  // flat to rounding (below). Each round splits at least one facet, so the rounds end.
+
   // Calls visit(v) on every corner of every member of g (a corner shared by members, once each).
   auto corners = [&](const Group& g, auto visit) {
     for (auto m : g.members)
